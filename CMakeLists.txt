@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.20)
+project(meshcast VERSION 0.1.0 LANGUAGES C CXX)
+
+# Every dependency is a Debian package (scripts/setup installs them).
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(MESHCAST_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MESHCAST_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+option(MESHCAST_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(MESHCAST_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(MESHCAST_FUZZ)
+  # Everything is instrumented; only the fuzz targets link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(cmake/MeshcastLibrary.cmake)
+
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ISAL REQUIRED IMPORTED_TARGET libisal)
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+find_package(OpenMesh REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_path(ASIO_INCLUDE_DIR asio.hpp REQUIRED)
+add_library(meshcast_asio INTERFACE)
+target_include_directories(meshcast_asio SYSTEM INTERFACE ${ASIO_INCLUDE_DIR})
+target_compile_definitions(meshcast_asio INTERFACE ASIO_STANDALONE ASIO_NO_DEPRECATED)
+target_link_libraries(meshcast_asio INTERFACE Threads::Threads)
+
+# The real test models: Debian's libcgal-demo ships them in a tarball.
+set(MESHCAST_MODELS_TARBALL /usr/share/doc/libcgal-demo/data.tar.gz CACHE FILEPATH "CGAL demo data")
+if(EXISTS ${MESHCAST_MODELS_TARBALL} AND NOT EXISTS ${CMAKE_BINARY_DIR}/test-data/fandisk.off)
+  file(ARCHIVE_EXTRACT INPUT ${MESHCAST_MODELS_TARBALL} DESTINATION ${CMAKE_BINARY_DIR}/cgal-data
+       PATTERNS data/meshes/*.off)
+  file(GLOB models ${CMAKE_BINARY_DIR}/cgal-data/data/meshes/*.off)
+  file(COPY ${models} DESTINATION ${CMAKE_BINARY_DIR}/test-data)
+  file(REMOVE_RECURSE ${CMAKE_BINARY_DIR}/cgal-data)
+endif()
+
+add_subdirectory(proto)
+add_subdirectory(common)
+add_subdirectory(server)
+add_subdirectory(client)
+
+enable_testing()
+add_subdirectory(tests)
+if(MESHCAST_BENCH AND NOT MESHCAST_FUZZ)
+  add_subdirectory(bench)
+endif()

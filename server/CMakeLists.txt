@@ -1,0 +1,2 @@
+# Decomposition, the carousel schedule, the paced sender; meshcast-prep and meshcast-server.
+meshcast_library(meshcast_server meshcast_common)
