@@ -1,16 +1,17 @@
-# libFuzzer targets: fuzz_<name>.cpp -> build/bin/fuzz-<name> (clang, MESHCAST_FUZZ=ON).
-# The seed-corpus tool is built in every configuration; it writes the starting corpora.
+# libFuzzer targets (clang, MESHCAST_FUZZ=ON): meshcast_fuzzer(NAME LIBS...) builds
+# fuzz_<name>.cpp into build/bin/fuzz-<name>. The seed-corpus tool is built in every
+# configuration; it writes the starting corpora from real encodings.
 add_executable(seed-corpus seed_corpus.cpp)
 target_link_libraries(seed-corpus PRIVATE meshcast_proto)
 
-if(NOT MESHCAST_FUZZ)
-  return()
-endif()
-file(GLOB targets CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
-foreach(source ${targets})
-  get_filename_component(stem ${source} NAME_WE)
-  string(REPLACE "fuzz_" "fuzz-" name ${stem})
-  add_executable(${name} ${source})
-  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
-  target_link_libraries(${name} PRIVATE meshcast_client meshcast_server)
-endforeach()
+function(meshcast_fuzzer name)
+  if(NOT MESHCAST_FUZZ)
+    return()
+  endif()
+  add_executable(fuzz-${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${name}.cpp)
+  target_link_options(fuzz-${name} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(fuzz-${name} PRIVATE ${ARGN})
+endfunction()
+
+meshcast_fuzzer(packet meshcast_proto)
+meshcast_fuzzer(stream_file meshcast_proto)
