@@ -1,0 +1,368 @@
+#include "client/session.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "proto/base_blob.hpp"
+#include "proto/base_fragment.hpp"
+#include "proto/crc32c.hpp"
+#include "proto/stream_file.hpp"
+
+namespace meshcast::client {
+namespace {
+
+using proto::Error;
+
+// What an early vertex packet costs while it waits for the base mesh.
+std::size_t packet_cost(const proto::VertexPacket& packet) {
+  return sizeof(proto::VertexPacket) + packet.vertices.size() * sizeof(proto::StreamVertex);
+}
+
+// What a datagram held for a not-yet-adopted session costs.
+std::size_t datagram_cost(std::size_t bytes) { return bytes + 32; }
+
+// A reordered packet looks like a gap of almost a whole cycle; gaps this close
+// to a full cycle are taken as reordering, not loss.
+constexpr std::uint32_t kReorderWindow = 64;
+
+}  // namespace
+
+std::string_view to_string(SessionState state) {
+  switch (state) {
+    case SessionState::listening: return "listening";
+    case SessionState::base: return "base";
+    case SessionState::building: return "building";
+    case SessionState::complete: return "complete";
+  }
+  return "unknown";
+}
+
+proto::Error check_announce(const proto::Announce& a, std::size_t buffer_bytes) {
+  if (a.quant_bits < proto::kMinQuantBits || a.quant_bits > proto::kMaxQuantBits) return Error::bad_quant_bits;
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!std::isfinite(a.box.min[axis]) || !std::isfinite(a.box.max[axis])) return Error::non_finite;
+    if (!(a.box.min[axis] < a.box.max[axis])) return Error::bad_box;
+  }
+  if (a.base_vertices < 3 || a.base_vertices > proto::kMaxBaseVertices) return Error::count_out_of_range;
+  if (a.base_faces < 1 || a.base_faces > proto::kMaxBaseFaces) return Error::count_out_of_range;
+  if (a.base_feature_edges > 3ull * a.base_faces) return Error::count_out_of_range;
+  if (a.stream_vertices > proto::kMaxStreamVertices) return Error::too_large;
+  if (a.stream_vertices > 0) {
+    if (a.chunk_size == 0) return Error::count_out_of_range;
+    const std::uint64_t chunks = (std::uint64_t{a.stream_vertices} + a.chunk_size - 1) / a.chunk_size;
+    if (a.chunks != chunks) return Error::count_out_of_range;
+    if (a.vertex_packets < a.chunks || a.vertex_packets > a.stream_vertices) return Error::count_out_of_range;
+  } else if (a.chunks != 0 || a.vertex_packets != 0) {
+    return Error::count_out_of_range;
+  }
+  if (a.base_fragments < 1 || a.base_blob_size < a.base_fragments) return Error::count_out_of_range;
+  if (a.base_blob_size > buffer_bytes) return Error::too_large;
+  if (a.j < 1) return Error::count_out_of_range;
+  const std::uint64_t least = 1ull + a.base_fragments + a.vertex_packets;  // one B and every chunk
+  if (a.packets_per_cycle < least) return Error::count_out_of_range;
+  return Error::none;
+}
+
+Session::Session(SessionOptions options) : options_(options) {}
+
+std::optional<std::uint64_t> Session::session_id() const {
+  if (!current_) return std::nullopt;
+  return current_->id;
+}
+
+std::uint32_t Session::vertex_packets_received() const { return current_ ? current_->packets_held : 0; }
+std::uint64_t Session::vertices_received() const { return current_ ? current_->vertices_held : 0; }
+std::uint32_t Session::base_fragments_received() const {
+  if (!current_) return 0;
+  return state_ == SessionState::base ? current_->fragments_held : current_->announce.base_fragments;
+}
+
+Event Session::push(std::span<const std::uint8_t> datagram) {
+  Event event;
+  ++counters_.packets_received;
+  const Outcome outcome = handle(datagram, event);
+  count(outcome);
+  event.verdict = outcome.verdict;
+  event.error = outcome.error;
+  return event;
+}
+
+void Session::count(const Outcome& outcome) {
+  switch (outcome.verdict) {
+    case Verdict::accepted: ++counters_.packets_accepted; break;
+    case Verdict::duplicate: ++counters_.packets_duplicate; break;
+    case Verdict::other_session: ++counters_.packets_other_session; break;
+    case Verdict::dropped: ++counters_.packets_buffer_dropped; break;
+    case Verdict::held: break;  // counted when it is replayed or discarded
+    case Verdict::invalid: {
+      ++counters_.packets_invalid;
+      if (outcome.inconsistent) ++counters_.packets_inconsistent;
+      const auto index = static_cast<std::size_t>(outcome.error);
+      if (index < counters_.invalid_by_error.size()) ++counters_.invalid_by_error[index];
+      break;
+    }
+  }
+}
+
+Session::Outcome Session::handle(std::span<const std::uint8_t> datagram, Event& event) {
+  auto frame = proto::unframe(datagram);
+  if (!frame) return {Verdict::invalid, frame.error()};
+  const proto::Header& header = frame->header;
+  if (current_ && header.session_id == current_->id) {
+    // The current session is alive: a would-be successor was a stranger.
+    if (candidate_) drop_pending();
+    return handle_current(header, frame->payload, event);
+  }
+  return handle_stranger(header.session_id, header, frame->payload, datagram, event);
+}
+
+Session::Outcome Session::handle_stranger(std::uint64_t id, const proto::Header& header,
+                                          std::span<const std::uint8_t> payload,
+                                          std::span<const std::uint8_t> datagram, Event& event) {
+  std::optional<proto::Announce> announce;
+  if (header.type == proto::PacketType::announce) {
+    auto decoded = proto::decode_announce(payload);
+    if (!decoded) return {Verdict::invalid, decoded.error()};
+    if (auto error = check_announce(*decoded, options_.buffer_bytes); error != Error::none) {
+      return {Verdict::invalid, error, true};
+    }
+    if (header.sequence >= decoded->packets_per_cycle) return {Verdict::invalid, Error::index_out_of_range, true};
+    announce = std::move(decoded).value();
+  }
+
+  if (!current_) {
+    // Nothing adopted yet: the first valid announcement wins; what came before it is replayed.
+    if (!announce) return stash(id, datagram) ? Outcome{Verdict::held} : Outcome{Verdict::dropped};
+    adopt(id, *announce, event);
+    return handle_current(header, payload, event);
+  }
+
+  if (announce && candidate_ != id) {
+    drop_pending();
+    candidate_ = id;
+    candidate_announce_ = std::move(announce);
+    candidate_streak_ = 0;
+  candidate_announces_ = 0;
+  }
+  if (candidate_ != id) return {Verdict::other_session};
+  if (announce) ++candidate_announces_;
+  if (++candidate_streak_ < options_.takeover_datagrams && candidate_announces_ < 2) {
+    return stash(id, datagram) ? Outcome{Verdict::held} : Outcome{Verdict::dropped};
+  }
+  // The current session has been silent for a whole streak of the candidate's: a restart.
+  event.session_changed = true;
+  const proto::Announce adopted = *candidate_announce_;
+  adopt(id, adopted, event);
+  return handle_current(header, payload, event);
+}
+
+void Session::adopt(std::uint64_t id, const proto::Announce& announce, Event& event) {
+  if (current_) {
+    // The old session's results are the shell's now; its early packets go.
+    event.base.reset();
+    event.vertices.clear();
+    event.complete = false;
+  }
+  current_.emplace();
+  current_->id = id;
+  current_->announce = announce;
+  current_->have_fragment.assign(announce.base_fragments, false);
+  current_->have_packet.assign(announce.vertex_packets, false);
+  buffered_bytes_ = 0;
+  state_ = SessionState::base;
+  ++counters_.sessions;
+  candidate_.reset();
+  candidate_announce_.reset();
+  candidate_streak_ = 0;
+  candidate_announces_ = 0;
+
+  std::vector<Pending> pending = std::move(pending_);
+  pending_.clear();
+  pending_bytes_ = 0;
+  for (auto& held : pending) {
+    if (held.id != id) {
+      ++counters_.packets_other_session;
+      continue;
+    }
+    count(handle(held.bytes, event));
+  }
+}
+
+Session::Outcome Session::handle_current(const proto::Header& header, std::span<const std::uint8_t> payload,
+                                         Event& event) {
+  if (header.sequence >= current_->announce.packets_per_cycle) return {Verdict::invalid, Error::index_out_of_range, true};
+  Outcome outcome;
+  switch (header.type) {
+    case proto::PacketType::announce: outcome = on_announce(payload); break;
+    case proto::PacketType::base: outcome = on_base(payload, event); break;
+    case proto::PacketType::vertices: outcome = on_vertices(payload, event); break;
+    default: return {Verdict::invalid, Error::bad_type};
+  }
+  if (outcome.verdict != Verdict::invalid) track_sequence(header.sequence);
+  return outcome;
+}
+
+void Session::track_sequence(std::uint32_t sequence) {
+  const std::uint32_t cycle = current_->announce.packets_per_cycle;
+  auto& last = current_->last_sequence;
+  if (last) {
+    const std::uint32_t delta = (sequence + cycle - *last) % cycle;
+    if (delta == 0) return;                                   // a copy of the previous datagram
+    if (cycle > 2 * kReorderWindow && delta > cycle - kReorderWindow) return;  // late, not lost
+    counters_.packets_lost_estimate += delta - 1;
+  }
+  last = sequence;
+}
+
+Session::Outcome Session::on_announce(std::span<const std::uint8_t> payload) {
+  auto decoded = proto::decode_announce(payload);
+  if (!decoded) return {Verdict::invalid, decoded.error()};
+  ++counters_.announces;
+  // One session, one announcement: a different one under the same id is forged or broken.
+  if (!(*decoded == current_->announce)) return {Verdict::invalid, Error::count_out_of_range, true};
+  return {Verdict::accepted};
+}
+
+Session::Outcome Session::on_base(std::span<const std::uint8_t> payload, Event& event) {
+  auto decoded = proto::decode_base_fragment(payload);
+  if (!decoded) return {Verdict::invalid, decoded.error()};
+  const proto::BaseFragment& f = *decoded;
+  Current& c = *current_;
+  const proto::Announce& a = c.announce;
+  // A forged fragment that fixed the wrong size would shut out the real ones: after
+  // many disagreements, forget what was collected and start again.
+  auto mismatch_fn = [&] {
+    if (state_ == SessionState::base && ++c.fragment_mismatches > 2ull * a.base_fragments + 8) reset_fragments();
+    return Outcome{Verdict::invalid, Error::index_out_of_range, true};
+  };
+  if (f.count != a.base_fragments || f.blob_size != a.base_blob_size || f.index >= f.count) return mismatch_fn();
+  const std::uint64_t size = f.bytes.size();
+  if (size == 0 || f.offset + size > f.blob_size) return mismatch_fn();
+  // Fragments are cut at one fixed size, which every fragment but the last shows by
+  // its own length; the last one is checked against it once it is known.
+  const std::uint32_t last = f.count - 1;
+  if (f.index < last) {
+    if (std::uint64_t{f.index} * size != f.offset) return mismatch_fn();
+    if (c.fragment_size != 0 && c.fragment_size != size) return mismatch_fn();
+  } else {
+    if (f.offset + size != f.blob_size) return mismatch_fn();
+    if (f.count == 1 && f.offset != 0) return mismatch_fn();
+    if (f.count > 1 && (f.offset % last != 0 || size > f.offset / last)) return mismatch_fn();
+    if (c.fragment_size != 0 && std::uint64_t{c.fragment_size} * last != f.offset) return mismatch_fn();
+  }
+  if (state_ != SessionState::base) return {Verdict::duplicate};
+  if (c.have_fragment[f.index]) return {Verdict::duplicate};
+  if (f.index < last && c.fragment_size == 0) {
+    c.fragment_size = static_cast<std::uint32_t>(size);
+    // A last fragment taken before the size was known must agree with it now.
+    if (c.have_fragment[last] && std::uint64_t{c.fragment_size} * last != c.last_offset) {
+      c.have_fragment[last] = false;
+      --c.fragments_held;
+    }
+  }
+  if (f.index == last) c.last_offset = f.offset;
+  if (c.blob.empty()) c.blob.assign(a.base_blob_size, 0);
+  std::copy(f.bytes.begin(), f.bytes.end(), c.blob.begin() + f.offset);
+  c.have_fragment[f.index] = true;
+  if (++c.fragments_held < f.count) return {Verdict::accepted};
+  return assemble(event);
+}
+
+Session::Outcome Session::assemble(Event& event) {
+  Current& c = *current_;
+  const proto::Announce& a = c.announce;
+  Outcome failure{Verdict::invalid, Error::bad_crc, true};
+  if (proto::crc32c(c.blob) == a.base_blob_crc) {
+    auto base = proto::decode_base_blob(c.blob, a.quant_bits);
+    if (base && base->positions.size() == a.base_vertices && base->faces.size() == a.base_faces &&
+        base->feature_edges.size() == a.base_feature_edges) {
+      event.base = std::move(base).value();
+      state_ = SessionState::building;
+      std::vector<std::uint8_t>().swap(c.blob);
+      for (auto& packet : c.early) event.vertices.push_back(std::move(packet));
+      std::vector<proto::VertexPacket>().swap(c.early);
+      buffered_bytes_ = 0;
+      finish_if_complete(event);
+      return {Verdict::accepted};
+    }
+    failure.error = base ? Error::count_out_of_range : base.error();
+  }
+  // Some fragment was corrupt in a way its own CRC could not show: start collecting again.
+  ++counters_.blob_failures;
+  reset_fragments();
+  return failure;
+}
+
+void Session::reset_fragments() {
+  Current& c = *current_;
+  c.have_fragment.assign(c.announce.base_fragments, false);
+  c.fragments_held = 0;
+  c.fragment_size = 0;
+  c.fragment_mismatches = 0;
+}
+
+Session::Outcome Session::on_vertices(std::span<const std::uint8_t> payload, Event& event) {
+  auto decoded = proto::decode_vertex_packet(payload);
+  if (!decoded) return {Verdict::invalid, decoded.error()};
+  Current& c = *current_;
+  const proto::Announce& a = c.announce;
+  const proto::VertexPacket& p = *decoded;
+  const Outcome mismatch{Verdict::invalid, Error::index_out_of_range, true};
+  if (p.quant_bits != a.quant_bits) return {Verdict::invalid, Error::bad_quant_bits, true};
+  if (p.vertices.empty()) return {Verdict::invalid, Error::count_out_of_range, true};
+  if (p.packet_index >= a.vertex_packets || p.chunk_index >= a.chunks) return mismatch;
+  const std::uint64_t end = std::uint64_t{p.first_rank} + p.vertices.size();
+  if (end > a.stream_vertices) return mismatch;
+  // A packet never straddles two chunks.
+  if (p.first_rank / a.chunk_size != p.chunk_index || (end - 1) / a.chunk_size != p.chunk_index) return mismatch;
+  if (c.have_packet[p.packet_index]) return {Verdict::duplicate};
+
+  if (state_ == SessionState::base) {
+    const std::size_t cost = packet_cost(p);
+    if (buffered_bytes() + c.blob.capacity() + cost > options_.buffer_bytes) return {Verdict::dropped};
+    mark(p);
+    buffered_bytes_ += cost;
+    c.early.push_back(std::move(decoded).value());
+    return {Verdict::accepted};
+  }
+  mark(p);
+  event.vertices.push_back(std::move(decoded).value());
+  finish_if_complete(event);
+  return {Verdict::accepted};
+}
+
+void Session::mark(const proto::VertexPacket& packet) {
+  Current& c = *current_;
+  c.have_packet[packet.packet_index] = true;
+  ++c.packets_held;
+  c.vertices_held += packet.vertices.size();
+}
+
+void Session::finish_if_complete(Event& event) {
+  if (state_ == SessionState::building && current_->packets_held == current_->announce.vertex_packets) {
+    state_ = SessionState::complete;
+    event.complete = true;
+  }
+}
+
+bool Session::stash(std::uint64_t id, std::span<const std::uint8_t> datagram) {
+  const std::size_t cost = datagram_cost(datagram.size());
+  const std::size_t blob = current_ ? current_->blob.capacity() : 0;
+  if (buffered_bytes() + blob + cost > options_.buffer_bytes) return false;
+  pending_.push_back({id, std::vector<std::uint8_t>(datagram.begin(), datagram.end())});
+  pending_bytes_ += cost;
+  return true;
+}
+
+void Session::drop_pending() {
+  counters_.packets_other_session += pending_.size();
+  pending_.clear();
+  pending_bytes_ = 0;
+  candidate_.reset();
+  candidate_announce_.reset();
+  candidate_streak_ = 0;
+  candidate_announces_ = 0;
+}
+
+}  // namespace meshcast::client

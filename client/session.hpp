@@ -1,0 +1,147 @@
+// The client's session state machine: datagram bytes in, events out, no I/O and no clock.
+// LISTENING -> BASE (fragments across repetitions) -> BUILDING -> COMPLETE, one session at a time.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "proto/announce.hpp"
+#include "proto/datagram.hpp"
+#include "proto/result.hpp"
+#include "proto/types.hpp"
+#include "proto/vertex_packet.hpp"
+
+namespace meshcast::client {
+
+enum class SessionState { listening, base, building, complete };
+std::string_view to_string(SessionState state);
+
+// What happened to one datagram.
+enum class Verdict {
+  accepted,       // new information (or an expected announcement repeat)
+  duplicate,      // a base fragment or vertex packet this session already holds
+  invalid,        // failed framing or decoding, or disagrees with the announcement
+  other_session,  // valid, but of a session that is not (yet) the current one
+  dropped,        // valid and new, but the early-packet buffer is full; it comes again next cycle
+  held,           // kept until its session is adopted (or discarded, then counted as other_session)
+};
+
+// The result of pushing one datagram. The shell applies it in field order:
+// finish the old model if session_changed, then build from base, then insert vertices.
+struct Event {
+  Verdict verdict = Verdict::invalid;
+  proto::Error error = proto::Error::none;     // why, when verdict == invalid
+  bool session_changed = false;                // a new session took over before this datagram applied
+  std::optional<proto::BaseMesh> base;         // the base mesh has just been assembled and checked
+  std::vector<proto::VertexPacket> vertices;   // to insert now, in order (buffered ones first)
+  bool complete = false;                       // every vertex packet of the session is now delivered
+};
+
+struct SessionOptions {
+  std::size_t buffer_bytes = 64u << 20;  // cap on packets held before they can be used
+  // A new session takes over after this many of its datagrams (the first being its
+  // announcement) arrive with none of the current session in between, or two of its
+  // announcements do: a restarted server wins at once, an interleaved stranger never does.
+  std::uint32_t takeover_datagrams = 32;
+};
+
+// Counters over the session machine's whole life (all sessions).
+struct SessionCounters {
+  std::uint64_t packets_received = 0;
+  std::uint64_t packets_accepted = 0;
+  std::uint64_t packets_duplicate = 0;
+  std::uint64_t packets_invalid = 0;
+  std::uint64_t packets_inconsistent = 0;   // of packets_invalid: decoded, but disagree with the announcement
+  std::uint64_t packets_other_session = 0;
+  std::uint64_t packets_buffer_dropped = 0;
+  std::uint64_t packets_lost_estimate = 0;  // gaps in the cycle position of the current session
+  std::uint64_t announces = 0;
+  std::uint64_t sessions = 0;               // sessions adopted
+  std::uint64_t blob_failures = 0;          // assembled base blobs that failed CRC or decoding
+  std::array<std::uint64_t, 16> invalid_by_error{};  // indexed by proto::Error
+};
+
+// Collects one broadcast session from datagrams: validates every packet against the
+// announcement, assembles the base mesh, and hands out each vertex packet exactly once.
+class Session {
+ public:
+  explicit Session(SessionOptions options = {});
+
+  Event push(std::span<const std::uint8_t> datagram);
+
+  SessionState state() const { return state_; }
+  std::optional<std::uint64_t> session_id() const;
+  const proto::Announce* announce() const { return current_ ? &current_->announce : nullptr; }
+  const SessionCounters& counters() const { return counters_; }
+
+  std::uint32_t vertex_packets_received() const;  // distinct, of the current session
+  std::uint64_t vertices_received() const;         // in those packets
+  std::uint32_t base_fragments_received() const;
+  std::size_t buffered_bytes() const { return buffered_bytes_ + pending_bytes_; }
+
+ private:
+  struct Current {
+    std::uint64_t id = 0;
+    proto::Announce announce;
+    std::vector<std::uint8_t> blob;
+    std::vector<bool> have_fragment;
+    std::uint32_t fragments_held = 0;
+    std::uint32_t fragment_size = 0;      // learnt from the first non-last fragment; all must agree
+    std::uint32_t last_offset = 0;        // of the last fragment, once held
+    std::uint64_t fragment_mismatches = 0;
+    std::vector<bool> have_packet;
+    std::uint32_t packets_held = 0;
+    std::uint64_t vertices_held = 0;
+    std::vector<proto::VertexPacket> early;  // vertex packets waiting for the base mesh
+    std::optional<std::uint32_t> last_sequence;
+  };
+  struct Pending {
+    std::uint64_t id = 0;
+    std::vector<std::uint8_t> bytes;
+  };
+
+  struct Outcome {
+    Verdict verdict = Verdict::accepted;
+    proto::Error error = proto::Error::none;
+    bool inconsistent = false;  // decoded fine but disagrees with the announcement
+  };
+
+  Outcome handle(std::span<const std::uint8_t> datagram, Event& event);
+  Outcome handle_current(const proto::Header& header, std::span<const std::uint8_t> payload, Event& event);
+  Outcome handle_stranger(std::uint64_t id, const proto::Header& header, std::span<const std::uint8_t> payload,
+                          std::span<const std::uint8_t> datagram, Event& event);
+  void adopt(std::uint64_t id, const proto::Announce& announce, Event& event);
+  Outcome on_announce(std::span<const std::uint8_t> payload);
+  Outcome on_base(std::span<const std::uint8_t> payload, Event& event);
+  Outcome on_vertices(std::span<const std::uint8_t> payload, Event& event);
+  Outcome assemble(Event& event);
+  void reset_fragments();
+  void mark(const proto::VertexPacket& packet);
+  void finish_if_complete(Event& event);
+  bool stash(std::uint64_t id, std::span<const std::uint8_t> datagram);
+  void drop_pending();
+  void track_sequence(std::uint32_t sequence);
+  void count(const Outcome& outcome);
+
+  SessionOptions options_;
+  SessionState state_ = SessionState::listening;
+  std::optional<Current> current_;
+  std::vector<Pending> pending_;          // datagrams of a session not yet adopted
+  std::size_t pending_bytes_ = 0;
+  std::size_t buffered_bytes_ = 0;        // early vertex packets of the current session
+  std::optional<std::uint64_t> candidate_;
+  std::optional<proto::Announce> candidate_announce_;
+  std::uint32_t candidate_streak_ = 0;
+  std::uint32_t candidate_announces_ = 0;
+  SessionCounters counters_;
+};
+
+// Checks an announcement's counts against each other and the protocol's caps.
+proto::Error check_announce(const proto::Announce& announce, std::size_t buffer_bytes);
+
+}  // namespace meshcast::client
