@@ -1,0 +1,37 @@
+// CLI11 validators for the quantities of common/units.hpp, so that a malformed
+// "--rate 10X" fails at parse time with CLI11's usual one-line message.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "common/units.hpp"
+
+namespace meshcast::common {
+
+inline CLI::Validator rate_validator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        return parse_rate(text) ? std::string{} : "not a bit rate (e.g. 10M, 1.5G, 500k): " + text;
+      },
+      "RATE");
+}
+
+inline CLI::Validator duration_validator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        return parse_duration(text) ? std::string{} : "not a duration (e.g. 500ms, 2s): " + text;
+      },
+      "DURATION");
+}
+
+inline CLI::Validator size_validator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        return parse_size(text) ? std::string{} : "not a size (e.g. 1200, 64k, 64M): " + text;
+      },
+      "SIZE");
+}
+
+}  // namespace meshcast::common
