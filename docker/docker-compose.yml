@@ -1,0 +1,74 @@
+# The demo network: one server and three clients on a bridge network with multicast;
+# client-lossy drops 30% of its input with nftables. Snapshots land on named volumes.
+#   docker-compose -f docker/docker-compose.yml up --build
+version: "3.8"
+
+x-client: &client
+  image: meshcast:latest
+  depends_on:
+    - server
+  networks:
+    - meshnet
+
+services:
+  server:
+    build:
+      context: ..
+      dockerfile: docker/Dockerfile
+    image: meshcast:latest
+    command:
+      - meshcast-server
+      - --model=/opt/meshcast/share/meshcast/models/elephant.off
+      - --group=239.255.77.1:5077
+      - --rate=4M
+      - --j=4
+      - --ttl=4
+      - --log-level=info
+    networks:
+      - meshnet
+
+  client-a:
+    <<: *client
+    command: &client-command
+      - meshcast-client
+      - --group=239.255.77.1:5077
+      - --out=/var/lib/meshcast/snapshots
+      - --status=/var/lib/meshcast/status.json
+      - --snapshot-every=5s
+      - --log-level=info
+    volumes:
+      - snapshots-a:/var/lib/meshcast
+
+  client-b:
+    <<: *client
+    command: *client-command
+    volumes:
+      - snapshots-b:/var/lib/meshcast
+
+  client-lossy:
+    <<: *client
+    # nft needs root and NET_ADMIN; the client itself runs as the meshcast user.
+    user: root
+    cap_add:
+      - NET_ADMIN
+    entrypoint:
+      - /bin/sh
+      - -c
+      - >-
+        nft add table ip loss &&
+        nft add chain ip loss input '{ type filter hook input priority 0; policy accept; }' &&
+        nft add rule ip loss input udp dport 5077 numgen random mod 100 '<' 30 drop &&
+        exec setpriv --reuid=meshcast --regid=meshcast --init-groups "$$@"
+      - client-lossy
+    command: *client-command
+    volumes:
+      - snapshots-lossy:/var/lib/meshcast
+
+networks:
+  meshnet:
+    driver: bridge
+
+volumes:
+  snapshots-a:
+  snapshots-b:
+  snapshots-lossy:
