@@ -1,0 +1,301 @@
+#include "client/rebuild_engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/flip_criterion.hpp"
+
+namespace meshcast::client {
+
+using geometry::Mesh;
+using geometry::Point;
+
+namespace {
+
+// A new triangle must keep this share of the replaced triangle's projected area.
+constexpr double kMinShare = 1e-8;
+
+// The triangle with cross product `cross` faces like `parent` (a cross product too) and
+// keeps a positive share of its area, and has a real area against its longest side.
+bool keeps_orientation(const Point& parent, const Point& u, const Point& v, const Point& w) {
+  const Point cross = (v - u) % (w - u);
+  if (!((cross | parent) > kMinShare * parent.sqrnorm())) return false;
+  const double longest = std::max({(v - u).sqrnorm(), (w - v).sqrnorm(), (u - w).sqrnorm()});
+  return cross.norm() > 1e-10 * longest;
+}
+
+std::uint64_t spread_bits(std::uint64_t x) {
+  // 21 bits to every third bit of 63.
+  x &= 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffffULL;
+  x = (x | x << 16) & 0x1f0000ff0000ffULL;
+  x = (x | x << 8) & 0x100f00f00f00f00fULL;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+  x = (x | x << 2) & 0x1249249249249249ULL;
+  return x;
+}
+
+double mesh_area(const Mesh& mesh) {
+  double area = 0;
+  for (auto f : mesh.faces()) {
+    const auto v = geometry::face_corners(mesh, f);
+    area += 0.5 * ((mesh.point(v[1]) - mesh.point(v[0])) % (mesh.point(v[2]) - mesh.point(v[0]))).norm();
+  }
+  return std::isfinite(area) ? area : 0.0;
+}
+
+// The announced box, grown to hold the base mesh (the grid must contain every face).
+proto::Box grid_box(const proto::Box& box, const Mesh& mesh) {
+  proto::Box out = box;
+  for (auto v : mesh.vertices()) {
+    const auto& p = mesh.point(v);
+    for (int a = 0; a < 3; ++a) {
+      if (!std::isfinite(p[a])) continue;
+      out.min[a] = std::min(out.min[a], p[a]);
+      out.max[a] = std::max(out.max[a], p[a]);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+RebuildEngine::RebuildEngine(Mesh base, const proto::Box& box, const proto::FlipParams& params,
+                             std::size_t expected_vertices, std::optional<RegionOfInterest> roi)
+    : mesh_(std::move(base)), box_(box), params_(params), roi_(roi) {
+  mesh_.request_face_normals();
+  if (mesh_.has_vertex_status()) mesh_.garbage_collection();
+  const std::size_t base_vertices = mesh_.n_vertices();
+  const std::size_t expected = std::max(expected_vertices, base_vertices);
+  vertex_cap_ = 2 * expected + 64;
+  // Euler: a closed mesh of V vertices has about 3V edges and 2V faces.
+  mesh_.reserve(expected, 3 * expected + 16, 2 * expected + 16);
+  grid_ = geometry::VoxelGrid(grid_box(box, mesh_), mesh_area(mesh_), 2 * expected);
+  grid_.reserve(2 * expected);
+  grid_.add_all(mesh_);
+  for (auto f : mesh_.faces()) set_normal(f);
+  for (auto e : mesh_.edges())
+    if (mesh_.status(e).feature()) ++feature_edges_;
+  double diag2 = 0;
+  for (int a = 0; a < 3; ++a) diag2 += (box.max[a] - box.min[a]) * (box.max[a] - box.min[a]);
+  coincident_sq_ = std::isfinite(diag2) ? 1e-18 * diag2 : 0.0;
+  queue_.reserve(4 * static_cast<std::size_t>(params_.flip_budget) + 16);
+}
+
+void RebuildEngine::set_normal(Mesh::FaceHandle f) {
+  const auto v = geometry::face_corners(mesh_, f);
+  Point n = (mesh_.point(v[1]) - mesh_.point(v[0])) % (mesh_.point(v[2]) - mesh_.point(v[0]));
+  const double len = n.norm();
+  mesh_.set_normal(f, len > 0 ? n / len : Point(0, 0, 0));
+}
+
+bool RebuildEngine::coincides(const Point& p, Mesh::VertexHandle v) const {
+  return (p - mesh_.point(v)).sqrnorm() <= coincident_sq_;
+}
+
+InsertResult RebuildEngine::insert(const Point& p, bool feature) {
+  for (int a = 0; a < 3; ++a) {
+    // Written so that NaN fails too.
+    if (!(p[a] >= box_.min[a] && p[a] <= box_.max[a])) {
+      ++stats_.outside_box;
+      return InsertResult::outside_box;
+    }
+  }
+  if (roi_ && !roi_->contains(p)) {
+    ++stats_.outside_roi;
+    return InsertResult::outside_roi;
+  }
+  InsertResult r = InsertResult::rejected;
+  if (mesh_.n_vertices() < vertex_cap_) r = feature && feature_edges_ > 0 ? insert_feature(p) : insert_normal(p);
+  switch (r) {
+    case InsertResult::inserted: ++stats_.inserted; restore_normal_form(); break;
+    case InsertResult::coincident: ++stats_.coincident; break;
+    default: ++stats_.rejected; break;
+  }
+  queue_.clear();
+  return r;
+}
+
+void RebuildEngine::insert_batch(std::span<const StreamPoint> points) {
+  order_.clear();
+  double scale[3];
+  for (int a = 0; a < 3; ++a) {
+    const double extent = box_.max[a] - box_.min[a];
+    scale[a] = extent > 0 ? 2097151.0 / extent : 0.0;
+  }
+  for (std::uint32_t i = 0; i < points.size(); ++i) {
+    std::uint64_t key = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double t = (points[i].position[a] - box_.min[a]) * scale[a];
+      const std::uint64_t q = t >= 0 ? (t < 2097151.0 ? static_cast<std::uint64_t>(t) : 2097151u) : 0u;
+      key |= spread_bits(q) << a;
+    }
+    order_.emplace_back(key, i);
+  }
+  std::sort(order_.begin(), order_.end());
+  for (const auto& [key, i] : order_) insert(points[i].position, points[i].feature);
+}
+
+InsertResult RebuildEngine::insert_normal(const Point& p) {
+  const auto hit = grid_.nearest_face(mesh_, p);
+  if (!hit) return InsertResult::rejected;
+  const auto corners = geometry::face_corners(mesh_, hit->face);
+  for (auto v : corners)
+    if (coincides(p, v)) return InsertResult::coincident;
+  if (try_face_split(hit->face, p)) return InsertResult::inserted;
+
+  // p projects outside the face: its closest point is on (or next to) an edge or a corner.
+  const auto& w = hit->barycentric;
+  const int low = static_cast<int>(std::min_element(w.begin(), w.end()) - w.begin());
+  const int high = static_cast<int>(std::max_element(w.begin(), w.end()) - w.begin());
+  const auto from = corners[(low + 1) % 3], to = corners[(low + 2) % 3];
+  const auto h = mesh_.find_halfedge(from, to);
+  if (h.is_valid()) {
+    const auto e = mesh_.edge_handle(h);
+    if (!mesh_.status(e).feature() && try_edge_split(e, p)) {
+      ++stats_.edge_splits;
+      return InsertResult::inserted;
+    }
+    const auto across = mesh_.opposite_face_handle(h);
+    if (across.is_valid() && try_face_split(across, p)) return InsertResult::inserted;
+  }
+  const auto corner = corners[high];
+  for (auto f : mesh_.vf_range(corner))
+    if (f != hit->face && try_face_split(f, p)) return InsertResult::inserted;
+  for (auto e : mesh_.ve_range(corner))
+    if (!mesh_.status(e).feature() && try_edge_split(e, p)) {
+      ++stats_.edge_splits;
+      return InsertResult::inserted;
+    }
+  return InsertResult::rejected;
+}
+
+InsertResult RebuildEngine::insert_feature(const Point& p) {
+  const auto hit = grid_.nearest_feature_edge(mesh_, p);
+  if (!hit) return insert_normal(p);
+  if (coincides(p, mesh_.from_vertex_handle(hit->halfedge)) || coincides(p, mesh_.to_vertex_handle(hit->halfedge)))
+    return InsertResult::coincident;
+  if (try_edge_split(mesh_.edge_handle(hit->halfedge), p)) {
+    ++stats_.feature_splits;
+    return InsertResult::inserted;
+  }
+  return insert_normal(p);
+}
+
+bool RebuildEngine::try_face_split(Mesh::FaceHandle f, const Point& p) {
+  const auto v = geometry::face_corners(mesh_, f);
+  const Point &a = mesh_.point(v[0]), &b = mesh_.point(v[1]), &c = mesh_.point(v[2]);
+  const Point parent = (b - a) % (c - a);
+  if (!keeps_orientation(parent, a, b, p) || !keeps_orientation(parent, b, c, p) ||
+      !keeps_orientation(parent, c, a, p))
+    return false;
+  grid_.remove(mesh_, f);
+  const auto vh = mesh_.add_vertex(p);
+  mesh_.split(f, vh);
+  attach_new_vertex(vh);
+  return true;
+}
+
+bool RebuildEngine::try_edge_split(Mesh::EdgeHandle e, const Point& p) {
+  const auto h0 = mesh_.halfedge_handle(e, 0), h1 = mesh_.halfedge_handle(e, 1);
+  const Point &a = mesh_.point(mesh_.from_vertex_handle(h0)), &b = mesh_.point(mesh_.to_vertex_handle(h0));
+  // Each side (a, b, c) becomes (a, p, c) and (p, b, c).
+  for (auto h : {h0, h1}) {
+    if (mesh_.is_boundary(h)) continue;
+    const Point& u = mesh_.point(mesh_.from_vertex_handle(h));
+    const Point& w = mesh_.point(mesh_.to_vertex_handle(h));
+    const Point& c = mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
+    const Point parent = (w - u) % (c - u);
+    if (!keeps_orientation(parent, u, p, c) || !keeps_orientation(parent, p, w, c)) return false;
+  }
+  if (mesh_.is_boundary(h0) && mesh_.is_boundary(h1)) return false;  // a dangling edge: no face to split
+  (void)a;
+  (void)b;
+  const bool feature = mesh_.status(e).feature();
+  const auto va = mesh_.from_vertex_handle(h0), vb = mesh_.to_vertex_handle(h0);
+  for (auto h : {h0, h1})
+    if (!mesh_.is_boundary(h)) grid_.remove(mesh_, mesh_.face_handle(h));
+  const auto vh = mesh_.add_vertex(p);
+  mesh_.split_edge(e, vh);
+  // Both halves inherit the tag; the new spokes never carry one.
+  for (auto oh : mesh_.voh_range(vh)) {
+    const auto to = mesh_.to_vertex_handle(oh);
+    mesh_.status(mesh_.edge_handle(oh)).set_feature(feature && (to == va || to == vb));
+  }
+  if (feature) {
+    mesh_.status(vh).set_feature(true);
+    ++feature_edges_;
+  }
+  attach_new_vertex(vh);
+  return true;
+}
+
+// Faces around the new vertex go into the grid; the edges of its link go on the queue.
+void RebuildEngine::attach_new_vertex(Mesh::VertexHandle v) {
+  for (auto oh : mesh_.voh_range(v)) {
+    const auto f = mesh_.face_handle(oh);
+    if (!f.is_valid()) continue;
+    set_normal(f);
+    grid_.add(mesh_, f);
+    queue_.push_back(mesh_.edge_handle(mesh_.next_halfedge_handle(oh)));
+  }
+}
+
+void RebuildEngine::restore_normal_form() {
+  std::uint32_t flips = 0;
+  auto outer = [&](Mesh::HalfedgeHandle side) {
+    const auto e = mesh_.edge_handle(side);
+    const auto f = mesh_.opposite_face_handle(side);
+    if (mesh_.status(e).feature() || !f.is_valid()) return Point(0, 0, 0);
+    return mesh_.normal(f);
+  };
+  for (std::size_t next = 0; next < queue_.size(); ++next) {
+    const auto e = queue_[next];
+    if (mesh_.status(e).feature() || mesh_.is_boundary(e) || !mesh_.is_flip_ok(e)) continue;
+    const auto h0 = mesh_.halfedge_handle(e, 0), h1 = mesh_.halfedge_handle(e, 1);
+    const auto h0n = mesh_.next_halfedge_handle(h0), h0p = mesh_.next_halfedge_handle(h0n);
+    const auto h1n = mesh_.next_halfedge_handle(h1), h1p = mesh_.next_halfedge_handle(h1n);
+    geometry::FlipQuad q;
+    q.a = mesh_.point(mesh_.from_vertex_handle(h0));
+    q.b = mesh_.point(mesh_.to_vertex_handle(h0));
+    q.c = mesh_.point(mesh_.to_vertex_handle(h0n));
+    q.d = mesh_.point(mesh_.to_vertex_handle(h1n));
+    // Sides c-a, b-c, a-d, d-b.
+    q.outer = {outer(h0p), outer(h0n), outer(h1n), outer(h1p)};
+    if (!geometry::flip_criterion(q, params_)) continue;
+    if (flips >= params_.flip_budget) {
+      ++stats_.budget_exhausted;
+      break;
+    }
+    const auto f0 = mesh_.face_handle(h0), f1 = mesh_.face_handle(h1);
+    grid_.remove(mesh_, f0);
+    grid_.remove(mesh_, f1);
+    mesh_.flip(e);
+    set_normal(f0);
+    set_normal(f1);
+    grid_.add(mesh_, f0);
+    grid_.add(mesh_, f1);
+    ++flips;
+    for (auto side : {h0n, h0p, h1n, h1p}) queue_.push_back(mesh_.edge_handle(side));
+  }
+  stats_.flips += flips;
+}
+
+std::size_t RebuildEngine::memory_bytes() const {
+  std::size_t bytes = sizeof(*this);
+  for (auto it = mesh_.vprops_begin(); it != mesh_.vprops_end(); ++it)
+    if (*it) bytes += (*it)->size_of();
+  for (auto it = mesh_.hprops_begin(); it != mesh_.hprops_end(); ++it)
+    if (*it) bytes += (*it)->size_of();
+  for (auto it = mesh_.eprops_begin(); it != mesh_.eprops_end(); ++it)
+    if (*it) bytes += (*it)->size_of();
+  for (auto it = mesh_.fprops_begin(); it != mesh_.fprops_end(); ++it)
+    if (*it) bytes += (*it)->size_of();
+  // The kernel's own connectivity arrays (handles), beside the properties.
+  bytes += mesh_.n_vertices() * 4 + mesh_.n_halfedges() * 16 + mesh_.n_faces() * 4;
+  bytes += grid_.memory_bytes() + queue_.capacity() * sizeof(Mesh::EdgeHandle) +
+           order_.capacity() * sizeof(order_[0]);
+  return bytes;
+}
+
+}  // namespace meshcast::client

@@ -1,0 +1,325 @@
+#include "common/voxel_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "common/point_distance.hpp"
+#include "common/triangle_box.hpp"
+
+namespace meshcast::geometry {
+
+namespace {
+
+constexpr double kMaxVoxels = 134217728.0;  // 2^27 heads: 512 MiB would be absurd; this is the hard ceiling
+
+bool finite_box(const proto::Box& box) {
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(box.min[a]) || !std::isfinite(box.max[a]) || box.max[a] < box.min[a]) return false;
+  return true;
+}
+
+proto::Box sane_box(const proto::Box& box) {
+  if (finite_box(box)) return box;
+  proto::Box unit;
+  unit.max = {1, 1, 1};
+  return unit;
+}
+
+double voxel_count(const proto::Box& box, double h) {
+  double n = 1;
+  for (int a = 0; a < 3; ++a) n *= std::max(1.0, std::ceil((box.max[a] - box.min[a]) / h));
+  return n;
+}
+
+double diagonal(const proto::Box& box) {
+  double d2 = 0;
+  for (int a = 0; a < 3; ++a) d2 += (box.max[a] - box.min[a]) * (box.max[a] - box.min[a]);
+  return std::sqrt(d2);
+}
+
+// Grows h until the voxel count fits `cap`.
+double cap_cell(const proto::Box& box, double h, double cap) {
+  const double diag = diagonal(box);
+  if (!(h > 0) || !std::isfinite(h)) h = diag > 0 ? diag : 1.0;
+  if (diag > 0) h = std::max(h, diag * 1e-7);  // below this the float grid math loses meaning
+  while (voxel_count(box, h) > cap) h *= 1.1;
+  return h;
+}
+
+}  // namespace
+
+std::array<Mesh::VertexHandle, 3> face_corners(const Mesh& mesh, Mesh::FaceHandle f) {
+  const auto h0 = mesh.halfedge_handle(f);
+  const auto h1 = mesh.next_halfedge_handle(h0);
+  const auto h2 = mesh.next_halfedge_handle(h1);
+  return {mesh.to_vertex_handle(h0), mesh.to_vertex_handle(h1), mesh.to_vertex_handle(h2)};
+}
+
+double VoxelGrid::cell_size_for(const proto::Box& raw_box, double surface_area, std::size_t expected_faces) {
+  const proto::Box box = sane_box(raw_box);
+  const double faces = static_cast<double>(std::max<std::size_t>(expected_faces, 1));
+  double h = std::sqrt(kFaceAreasPerVoxel * surface_area / faces);
+  if (!(h > 0) || !std::isfinite(h)) {
+    // No area to go by (empty or flat input): spread the box's volume instead.
+    double volume = 1;
+    for (int a = 0; a < 3; ++a) volume *= std::max(box.max[a] - box.min[a], diagonal(box) * 1e-3);
+    h = std::cbrt(volume / faces);
+  }
+  return cap_cell(box, h, std::min(kMaxVoxels, std::max(1.0, kMaxVoxelsPerFace * faces)));
+}
+
+VoxelGrid::VoxelGrid(const proto::Box& box, double surface_area, std::size_t expected_faces) {
+  init(sane_box(box), cell_size_for(box, surface_area, expected_faces));
+}
+
+VoxelGrid::VoxelGrid(const proto::Box& box, double cell_size) {
+  const proto::Box b = sane_box(box);
+  init(b, cap_cell(b, cell_size, kMaxVoxels));
+}
+
+void VoxelGrid::init(const proto::Box& box, double cell_size) {
+  cell_ = cell_size;
+  inv_cell_ = 1.0 / cell_;
+  // A small pad keeps points on the box faces strictly inside the outer voxels.
+  const double pad = std::max(diagonal(box) * 1e-6, 1e-300);
+  std::size_t total = 1;
+  for (int a = 0; a < 3; ++a) {
+    origin_[a] = box.min[a] - pad;
+    const double extent = box.max[a] - box.min[a] + 2 * pad;
+    dims_[a] = static_cast<int>(std::max(1.0, std::ceil(extent * inv_cell_)));
+    total *= static_cast<std::size_t>(dims_[a]);
+  }
+  heads_.assign(total, kNone);
+  blocks_.clear();
+  free_ = kNone;
+  entries_ = 0;
+}
+
+void VoxelGrid::reserve(std::size_t faces) {
+  // About 1.5 voxels per face late in the stream, in blocks that are on average 3/4 full.
+  blocks_.reserve(faces * 2 / kBlockItems + 16);
+  stamps_.reserve(faces);
+}
+
+std::array<int, 3> VoxelGrid::cell_of(const Point& p) const {
+  std::array<int, 3> c;
+  for (int a = 0; a < 3; ++a) {
+    const double t = (p[a] - origin_[a]) * inv_cell_;
+    // NaN fails the first test and lands on 0; huge values clamp.
+    c[a] = t >= 0 ? (t < dims_[a] ? static_cast<int>(t) : dims_[a] - 1) : 0;
+  }
+  return c;
+}
+
+template <typename Visit>
+void VoxelGrid::for_each_voxel_of(const Point& a, const Point& b, const Point& c, Visit&& visit) const {
+  Point lo, hi;
+  for (int i = 0; i < 3; ++i) {
+    lo[i] = std::min({a[i], b[i], c[i]});
+    hi[i] = std::max({a[i], b[i], c[i]});
+  }
+  const auto l = cell_of(lo), h = cell_of(hi);
+  if (l == h) {
+    // The common case late in the stream: the whole triangle lies in one voxel.
+    visit(index(l[0], l[1], l[2]));
+    return;
+  }
+  // A hair of slack makes the test conservative; add and remove see the same answer.
+  const double half_len = 0.5 * cell_ * (1 + 1e-9);
+  const Point half(half_len, half_len, half_len);
+  bool any = false;
+  for (int z = l[2]; z <= h[2]; ++z)
+    for (int y = l[1]; y <= h[1]; ++y)
+      for (int x = l[0]; x <= h[0]; ++x) {
+        const Point center(origin_[0] + (x + 0.5) * cell_, origin_[1] + (y + 0.5) * cell_,
+                           origin_[2] + (z + 0.5) * cell_);
+        if (triangle_box_overlap(center, half, a, b, c)) {
+          visit(index(x, y, z));
+          any = true;
+        }
+      }
+  if (!any) {
+    // Only a face outside the grid (or NaN corners) gets here: list it where its centroid clamps.
+    const auto m = cell_of((a + b + c) / 3.0);
+    visit(index(m[0], m[1], m[2]));
+  }
+}
+
+void VoxelGrid::push(std::size_t voxel, std::uint32_t id) {
+  std::uint32_t head = heads_[voxel];
+  if (head == kNone || blocks_[head].count == kBlockItems) {
+    std::uint32_t fresh;
+    if (free_ != kNone) {
+      fresh = free_;
+      free_ = blocks_[fresh].next;
+    } else {
+      fresh = static_cast<std::uint32_t>(blocks_.size());
+      blocks_.emplace_back();
+    }
+    blocks_[fresh].next = head;
+    blocks_[fresh].count = 0;
+    heads_[voxel] = head = fresh;
+  }
+  Block& b = blocks_[head];
+  b.items[b.count++] = id;
+  ++entries_;
+}
+
+void VoxelGrid::erase(std::size_t voxel, std::uint32_t id) {
+  const std::uint32_t head = heads_[voxel];
+  for (std::uint32_t k = head; k != kNone; k = blocks_[k].next) {
+    Block& b = blocks_[k];
+    for (std::uint32_t i = 0; i < b.count; ++i) {
+      if (b.items[i] != id) continue;
+      // Fill the hole with the head block's last item; only the head may be partial.
+      Block& h = blocks_[head];
+      b.items[i] = h.items[--h.count];
+      if (h.count == 0) {
+        heads_[voxel] = h.next;
+        h.next = free_;
+        free_ = head;
+      }
+      --entries_;
+      return;
+    }
+  }
+}
+
+void VoxelGrid::add(std::uint32_t id, const Point& a, const Point& b, const Point& c) {
+  if (id >= stamps_.size()) stamps_.resize(static_cast<std::size_t>(id) + 1, 0);
+  for_each_voxel_of(a, b, c, [&](std::size_t v) { push(v, id); });
+}
+
+void VoxelGrid::remove(std::uint32_t id, const Point& a, const Point& b, const Point& c) {
+  for_each_voxel_of(a, b, c, [&](std::size_t v) { erase(v, id); });
+}
+
+void VoxelGrid::add(const Mesh& mesh, Mesh::FaceHandle f) {
+  const auto v = face_corners(mesh, f);
+  add(static_cast<std::uint32_t>(f.idx()), mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]));
+}
+
+void VoxelGrid::remove(const Mesh& mesh, Mesh::FaceHandle f) {
+  const auto v = face_corners(mesh, f);
+  remove(static_cast<std::uint32_t>(f.idx()), mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]));
+}
+
+void VoxelGrid::add_all(const Mesh& mesh) {
+  for (auto f : mesh.faces())
+    if (!mesh.status(f).deleted()) add(mesh, f);
+}
+
+std::uint32_t VoxelGrid::next_stamp() {
+  if (++stamp_ == 0) {
+    std::fill(stamps_.begin(), stamps_.end(), 0u);
+    stamp_ = 1;
+  }
+  return stamp_;
+}
+
+// Shells of voxels around p's voxel until some face passes `test` (which lowers `best`, a
+// squared distance), then every voxel that meets the ball of radius sqrt(best) around p: a
+// closer face would have a point in that ball, hence be listed in one of those voxels.
+template <typename Test>
+bool VoxelGrid::search(const Point& p, Test&& test, double& best) {
+  if (entries_ == 0) return false;
+  const std::uint32_t stamp = next_stamp();
+  const auto c = cell_of(p);
+  auto visit = [&](int x, int y, int z) {
+    for (std::uint32_t k = heads_[index(x, y, z)]; k != kNone; k = blocks_[k].next) {
+      const Block& b = blocks_[k];
+      for (std::uint32_t i = 0; i < b.count; ++i) {
+        const std::uint32_t id = b.items[i];
+        if (stamps_[id] == stamp) continue;
+        stamps_[id] = stamp;
+        test(id);
+      }
+    }
+  };
+  int k = 0;
+  for (;; ++k) {
+    int lo[3], hi[3];
+    bool covers = true;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::max(c[a] - k, 0);
+      hi[a] = std::min(c[a] + k, dims_[a] - 1);
+      covers = covers && c[a] - k <= 0 && c[a] + k >= dims_[a] - 1;
+    }
+    for (int z = lo[2]; z <= hi[2]; ++z)
+      for (int y = lo[1]; y <= hi[1]; ++y) {
+        const bool face_row = k == 0 || std::abs(z - c[2]) == k || std::abs(y - c[1]) == k;
+        if (face_row) {
+          for (int x = lo[0]; x <= hi[0]; ++x) visit(x, y, z);
+        } else {
+          if (c[0] - k >= 0) visit(c[0] - k, y, z);
+          if (c[0] + k < dims_[0]) visit(c[0] + k, y, z);
+        }
+      }
+    if (best < std::numeric_limits<double>::infinity()) break;
+    if (covers) return false;
+  }
+  const double r = std::sqrt(best);
+  const auto lo = cell_of(p - Point(r, r, r)), hi = cell_of(p + Point(r, r, r));
+  for (int z = lo[2]; z <= hi[2]; ++z)
+    for (int y = lo[1]; y <= hi[1]; ++y)
+      for (int x = lo[0]; x <= hi[0]; ++x)
+        if (std::max({std::abs(x - c[0]), std::abs(y - c[1]), std::abs(z - c[2])}) > k) visit(x, y, z);
+  return true;
+}
+
+std::optional<FaceHit> VoxelGrid::nearest_face(const Mesh& mesh, const Point& p) {
+  double best = std::numeric_limits<double>::infinity();
+  FaceHit hit;
+  auto test = [&](std::uint32_t id) {
+    const Mesh::FaceHandle f(static_cast<int>(id));
+    const auto v = face_corners(mesh, f);
+    const auto cp = closest_point_on_triangle(p, mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]));
+    if (cp.squared_distance < best) {
+      best = cp.squared_distance;
+      hit.face = f;
+      hit.point = cp.point;
+      hit.squared_distance = cp.squared_distance;
+      hit.barycentric = cp.barycentric;
+    }
+  };
+  if (!search(p, test, best)) return std::nullopt;
+  return hit;
+}
+
+std::optional<FeatureEdgeHit> VoxelGrid::nearest_feature_edge(const Mesh& mesh, const Point& p) {
+  double best = std::numeric_limits<double>::infinity();
+  FeatureEdgeHit hit;
+  auto test = [&](std::uint32_t id) {
+    const Mesh::FaceHandle f(static_cast<int>(id));
+    auto h = mesh.halfedge_handle(f);
+    for (int i = 0; i < 3; ++i, h = mesh.next_halfedge_handle(h)) {
+      if (!mesh.status(mesh.edge_handle(h)).feature()) continue;
+      const auto s = closest_point_on_segment(p, mesh.point(mesh.from_vertex_handle(h)), mesh.point(mesh.to_vertex_handle(h)));
+      if (s.squared_distance < best) {
+        best = s.squared_distance;
+        hit.halfedge = h;
+        hit.point = s.point;
+        hit.squared_distance = s.squared_distance;
+        hit.t = s.t;
+      }
+    }
+  };
+  if (!search(p, test, best)) return std::nullopt;
+  return hit;
+}
+
+std::vector<std::uint32_t> VoxelGrid::faces_at(const Point& p) const {
+  std::vector<std::uint32_t> out;
+  const auto c = cell_of(p);
+  for (std::uint32_t k = heads_[index(c[0], c[1], c[2])]; k != kNone; k = blocks_[k].next)
+    out.insert(out.end(), blocks_[k].items, blocks_[k].items + blocks_[k].count);
+  return out;
+}
+
+std::size_t VoxelGrid::memory_bytes() const {
+  return heads_.capacity() * sizeof(std::uint32_t) + blocks_.capacity() * sizeof(Block) +
+         stamps_.capacity() * sizeof(std::uint32_t);
+}
+
+}  // namespace meshcast::geometry

@@ -1,0 +1,108 @@
+// A uniform voxel grid over a box in which each voxel lists the faces that intersect it
+// (exact separating-axis test), with incremental add/remove and nearest face / feature edge queries (§3.3.1).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "common/mesh.hpp"
+#include "proto/types.hpp"
+
+namespace meshcast::geometry {
+
+struct FaceHit {
+  Mesh::FaceHandle face;
+  Point point;                          // closest point on the face
+  double squared_distance = 0;
+  std::array<double, 3> barycentric{};  // of `point`, in the order of face_corners(mesh, face)
+};
+
+struct FeatureEdgeHit {
+  Mesh::HalfedgeHandle halfedge;  // from -> to; point = from + t (to - from)
+  Point point;
+  double squared_distance = 0;
+  double t = 0;
+};
+
+// The corners of a triangle in the order the grid and the engine use: to-vertices of
+// halfedge h, next(h), next(next(h)) with h = halfedge_handle(f).
+std::array<Mesh::VertexHandle, 3> face_corners(const Mesh& mesh, Mesh::FaceHandle f);
+
+// Resolution rule: cubic voxels of edge h with h² = kFaceAreasPerVoxel · A / F, A the surface
+// area (the base mesh's) and F the expected final face count, so that a voxel's slice of the
+// surface holds about kFaceAreasPerVoxel final faces; the voxel count is capped at
+// kMaxVoxelsPerFace · F (and 2^27) by growing h, which bounds the grid's memory per face.
+class VoxelGrid {
+ public:
+  static constexpr double kFaceAreasPerVoxel = 6.0;
+  static constexpr double kMaxVoxelsPerFace = 2.0;
+
+  VoxelGrid() = default;
+  // The box is padded a little; every face added must lie inside it (faces outside are
+  // still listed, in the clamped voxel of their centroid, so that nothing is lost).
+  VoxelGrid(const proto::Box& box, double surface_area, std::size_t expected_faces);
+  // Explicit voxel edge, for tests.
+  VoxelGrid(const proto::Box& box, double cell_size);
+
+  static double cell_size_for(const proto::Box& box, double surface_area, std::size_t expected_faces);
+
+  // Adds or removes face `id` with corners a, b, c. remove must be called with the same
+  // corners as add (positions never move, so call it before a split or flip changes the face).
+  void add(std::uint32_t id, const Point& a, const Point& b, const Point& c);
+  void remove(std::uint32_t id, const Point& a, const Point& b, const Point& c);
+  void add(const Mesh& mesh, Mesh::FaceHandle f);
+  void remove(const Mesh& mesh, Mesh::FaceHandle f);
+  void add_all(const Mesh& mesh);
+  void reserve(std::size_t faces);
+
+  // Nearest face to p, exactly; nullopt only if the grid is empty.
+  std::optional<FaceHit> nearest_face(const Mesh& mesh, const Point& p);
+  // Nearest feature edge (status(e).feature()) to p; nullopt if no face has one.
+  std::optional<FeatureEdgeHit> nearest_feature_edge(const Mesh& mesh, const Point& p);
+
+  // Faces listed in the voxel that contains p (clamped), for tests and diagnostics.
+  std::vector<std::uint32_t> faces_at(const Point& p) const;
+  std::size_t entries() const { return entries_; }
+  std::array<int, 3> dims() const { return dims_; }
+  double cell_size() const { return cell_; }
+  std::size_t memory_bytes() const;
+
+ private:
+  static constexpr std::uint32_t kNone = 0xffffffffu;
+  static constexpr int kBlockItems = 6;
+  // Voxel lists are chains of fixed blocks from one pool: only the head block is partial,
+  // so add and remove touch one block and nothing is allocated once the pool has grown.
+  struct Block {
+    std::uint32_t next = kNone;
+    std::uint32_t count = 0;
+    std::uint32_t items[kBlockItems];
+  };
+
+  void init(const proto::Box& box, double cell_size);
+  std::array<int, 3> cell_of(const Point& p) const;
+  std::size_t index(int x, int y, int z) const {
+    return static_cast<std::size_t>(x) + static_cast<std::size_t>(dims_[0]) * (y + static_cast<std::size_t>(dims_[1]) * z);
+  }
+  template <typename Visit>
+  void for_each_voxel_of(const Point& a, const Point& b, const Point& c, Visit&& visit) const;
+  void push(std::size_t voxel, std::uint32_t id);
+  void erase(std::size_t voxel, std::uint32_t id);
+  std::uint32_t next_stamp();
+  template <typename Test>
+  bool search(const Point& p, Test&& test, double& best);
+
+  Point origin_{0, 0, 0};
+  double cell_ = 1;
+  double inv_cell_ = 1;
+  std::array<int, 3> dims_{0, 0, 0};
+  std::vector<std::uint32_t> heads_;
+  std::vector<Block> blocks_;
+  std::uint32_t free_ = kNone;
+  std::size_t entries_ = 0;
+  std::vector<std::uint32_t> stamps_;  // per face id: last query that looked at it
+  std::uint32_t stamp_ = 0;
+};
+
+}  // namespace meshcast::geometry
