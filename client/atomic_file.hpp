@@ -1,0 +1,22 @@
+// Files that readers never see half-written: write to a temporary name in the same
+// directory, fsync it, rename it into place, fsync the directory.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+namespace meshcast::client {
+
+// The temporary name beside `path` that publish() expects: ".<name>.tmp" (hidden).
+std::string temporary_path(const std::string& path);
+
+// fsync(2) the file or directory at `path`.
+bool sync_path(const std::string& path, std::string* error);
+
+// Makes the finished, closed file at `temporary` durable and renames it to `path`.
+bool publish(const std::string& temporary, const std::string& path, std::string* error);
+
+// `content` into `path`, atomically (temporary file, fsync, rename, directory fsync).
+bool write_file_atomically(const std::string& path, std::string_view content, std::string* error);
+
+}  // namespace meshcast::client

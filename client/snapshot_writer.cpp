@@ -1,0 +1,130 @@
+#include "client/snapshot_writer.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <charconv>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "client/atomic_file.hpp"
+
+namespace meshcast::client {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool has_deleted(const geometry::Mesh& mesh) {
+  for (auto f : mesh.all_faces())
+    if (mesh.status(f).deleted()) return true;
+  for (auto v : mesh.all_vertices())
+    if (mesh.status(v).deleted()) return true;
+  return false;
+}
+
+std::string numbered_name(const std::string& model, std::uint64_t sequence, geometry::MeshFormat format) {
+  char number[32];
+  std::snprintf(number, sizeof number, "%06llu", static_cast<unsigned long long>(sequence));
+  return model + "-" + number + "." + geometry::extension(format);
+}
+
+}  // namespace
+
+std::string safe_model_name(std::string_view name) {
+  std::string out;
+  for (char c : name) {
+    if (out.size() == 64) break;
+    const bool plain = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' ||
+                       c == '_' || c == '.';
+    out.push_back(plain ? c : '_');
+  }
+  while (!out.empty() && out.front() == '.') out.erase(out.begin());
+  return out.empty() ? std::string("model") : out;
+}
+
+SnapshotWriter::SnapshotWriter(std::string directory, geometry::MeshFormat format)
+    : directory_(std::move(directory)), format_(format) {}
+
+std::string SnapshotWriter::latest_path(std::string_view model_name) const {
+  return (fs::path(directory_) / (safe_model_name(model_name) + "-latest." + geometry::extension(format_))).string();
+}
+
+std::uint64_t SnapshotWriter::next_sequence(const std::string& model) {
+  auto it = next_.find(model);
+  if (it == next_.end()) {
+    // Continue after what an earlier run left: "<model>-<digits>.<ext>".
+    std::uint64_t next = 1;
+    std::error_code ec;
+    const std::string prefix = model + "-";
+    const std::string suffix = std::string(".") + geometry::extension(format_);
+    for (const auto& entry : fs::directory_iterator(directory_, ec)) {
+      const std::string name = entry.path().filename().string();
+      if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
+          name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+        continue;
+      const char* first = name.data() + prefix.size();
+      const char* last = name.data() + name.size() - suffix.size();
+      std::uint64_t value = 0;
+      const auto [end, err] = std::from_chars(first, last, value);
+      if (err == std::errc() && end == last && value >= next) next = value + 1;
+    }
+    it = next_.emplace(model, next).first;
+  }
+  return it->second++;
+}
+
+std::optional<std::string> SnapshotWriter::write(const geometry::Mesh& mesh, std::string_view model_name,
+                                                 std::string* error) {
+  std::error_code ec;
+  fs::create_directories(directory_, ec);
+  if (ec) {
+    if (error) *error = directory_ + ": " + ec.message();
+    return std::nullopt;
+  }
+  const std::string model = safe_model_name(model_name);
+  const std::string path = (fs::path(directory_) / numbered_name(model, next_sequence(model), format_)).string();
+  const std::string latest = latest_path(model);
+  const std::string temporary = temporary_path(path);
+
+  bool ok;
+  if (has_deleted(mesh)) {
+    geometry::Mesh copy = mesh;  // write_mesh needs a mesh without deleted elements
+    copy.garbage_collection();
+    ok = geometry::write_mesh(copy, temporary, format_, error);
+  } else {
+    ok = geometry::write_mesh(mesh, temporary, format_, error);
+  }
+  if (!ok || !sync_path(temporary, error)) {
+    ::unlink(temporary.c_str());
+    return std::nullopt;
+  }
+  // One file, two names: the numbered one and, through a hard link renamed into
+  // place, the stable latest one; readers of either see a complete file.
+  const std::string latest_temporary = temporary_path(latest);
+  ::unlink(latest_temporary.c_str());
+  const bool linked = ::link(temporary.c_str(), latest_temporary.c_str()) == 0;
+  if (!publish(temporary, path, error)) {
+    ::unlink(temporary.c_str());
+    if (linked) ::unlink(latest_temporary.c_str());
+    return std::nullopt;
+  }
+  if (linked) {
+    if (!publish(latest_temporary, latest, error)) {
+      ::unlink(latest_temporary.c_str());
+      return std::nullopt;
+    }
+  } else {
+    // No hard links on this file system: copy, then publish the copy.
+    fs::copy_file(path, latest_temporary, fs::copy_options::overwrite_existing, ec);
+    if (ec || !publish(latest_temporary, latest, error)) {
+      if (ec && error) *error = latest_temporary + ": " + ec.message();
+      ::unlink(latest_temporary.c_str());
+      return std::nullopt;
+    }
+  }
+  ++written_;
+  return path;
+}
+
+}  // namespace meshcast::client

@@ -1,0 +1,44 @@
+// Writes the client's current mesh as snapshot files that are never seen half-written:
+// <dir>/<model>-<seq>.<ext> and a stable <dir>/<model>-latest.<ext>, both complete files.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "common/mesh.hpp"
+#include "common/mesh_io.hpp"
+
+namespace meshcast::client {
+
+// A model name from the network made safe as a file name: [A-Za-z0-9._-] kept, anything
+// else '_', no leading dot, at most 64 characters, "model" if nothing is left.
+std::string safe_model_name(std::string_view name);
+
+// Numbers snapshots per model, continuing after the highest already in the directory,
+// so that a restarted client never overwrites an earlier run's snapshots.
+class SnapshotWriter {
+ public:
+  SnapshotWriter(std::string directory, geometry::MeshFormat format);
+
+  // The numbered file's path on success; nullopt with *error set on failure (nothing is
+  // left behind but the previous snapshots).
+  std::optional<std::string> write(const geometry::Mesh& mesh, std::string_view model_name, std::string* error);
+
+  std::string latest_path(std::string_view model_name) const;
+  const std::string& directory() const { return directory_; }
+  geometry::MeshFormat format() const { return format_; }
+  std::uint64_t written() const { return written_; }
+
+ private:
+  std::uint64_t next_sequence(const std::string& model);
+
+  std::string directory_;
+  geometry::MeshFormat format_;
+  std::map<std::string, std::uint64_t> next_;  // per safe model name
+  std::uint64_t written_ = 0;
+};
+
+}  // namespace meshcast::client

@@ -1,0 +1,133 @@
+#include "client/status_writer.hpp"
+
+#include <cstdio>
+#include <ctime>
+#include <sstream>
+
+#include "client/atomic_file.hpp"
+
+namespace meshcast::client {
+namespace {
+
+nlohmann::json optional_number(const std::optional<double>& value) {
+  return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
+}
+
+// RFC 3339 in UTC with milliseconds, for people reading the file.
+std::string iso_time(double unix_seconds) {
+  const auto whole = static_cast<std::time_t>(unix_seconds);
+  std::tm tm{};
+  gmtime_r(&whole, &tm);
+  char text[64];
+  const int ms = static_cast<int>((unix_seconds - static_cast<double>(whole)) * 1000.0);
+  std::snprintf(text, sizeof text, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1,
+                tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, ms < 0 ? 0 : (ms > 999 ? 999 : ms));
+  return text;
+}
+
+nlohmann::json optional_time(const std::optional<double>& value) {
+  return value ? nlohmann::json(iso_time(*value)) : nlohmann::json(nullptr);
+}
+
+// Label values are escaped as the exposition format asks: backslash, quote, newline.
+std::string label_value(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '\\' || c == '"') out.push_back('\\');
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out.push_back(c);
+  }
+  return out;
+}
+
+}  // namespace
+
+nlohmann::json to_json(const StatusReport& r) {
+  nlohmann::json j;
+  j["session"] = r.session;
+  j["model"] = r.model;
+  j["state"] = r.state;
+  j["group"] = r.group;
+  j["sessions"] = r.sessions;
+  j["vertices_inserted"] = r.vertices_inserted;
+  j["vertices_received"] = r.vertices_received;
+  j["vertices_total"] = r.vertices_total;
+  j["mesh_vertices"] = r.mesh_vertices;
+  j["mesh_faces"] = r.mesh_faces;
+  j["packets_received"] = r.packets_received;
+  j["packets_accepted"] = r.packets_accepted;
+  j["packets_duplicate"] = r.packets_duplicate;
+  j["packets_invalid"] = r.packets_invalid;
+  j["packets_other_session"] = r.packets_other_session;
+  j["packets_lost_estimate"] = r.packets_lost_estimate;
+  j["packets_buffer_dropped"] = r.packets_buffer_dropped;
+  j["queue_drops"] = r.queue_drops;
+  j["kernel_drops"] = r.kernel_drops;
+  j["snapshots_written"] = r.snapshots_written;
+  j["last_snapshot"] = r.last_snapshot;
+  j["memory_bytes"] = r.memory_bytes;
+  j["seconds_to_first_packet"] = optional_number(r.seconds_to_first_packet);
+  j["seconds_to_base"] = optional_number(r.seconds_to_base);
+  j["seconds_to_complete"] = optional_number(r.seconds_to_complete);
+  j["started_at"] = iso_time(r.started_at);
+  j["updated_at"] = iso_time(r.updated_at);
+  j["first_packet_at"] = optional_time(r.first_packet_at);
+  j["base_at"] = optional_time(r.base_at);
+  j["complete_at"] = optional_time(r.complete_at);
+  return j;
+}
+
+std::string to_prometheus(const StatusReport& r) {
+  std::ostringstream out;
+  out.precision(17);
+  auto metric = [&](const char* name, const char* type, const char* help, double value) {
+    out << "# HELP meshcast_client_" << name << ' ' << help << '\n'
+        << "# TYPE meshcast_client_" << name << ' ' << type << '\n'
+        << "meshcast_client_" << name << ' ' << value << '\n';
+  };
+  out << "# HELP meshcast_client_info The session and model being received.\n"
+      << "# TYPE meshcast_client_info gauge\n"
+      << "meshcast_client_info{session=\"" << label_value(r.session) << "\",model=\"" << label_value(r.model)
+      << "\",state=\"" << label_value(r.state) << "\",group=\"" << label_value(r.group) << "\"} 1\n";
+  const char* states[] = {"listening", "base", "building", "complete"};
+  out << "# HELP meshcast_client_state 1 for the state the session is in.\n"
+      << "# TYPE meshcast_client_state gauge\n";
+  for (const char* s : states) out << "meshcast_client_state{state=\"" << s << "\"} " << (r.state == s ? 1 : 0) << '\n';
+  metric("sessions_total", "counter", "Sessions adopted.", static_cast<double>(r.sessions));
+  metric("vertices_inserted", "gauge", "Stream vertices inserted into the mesh.", static_cast<double>(r.vertices_inserted));
+  metric("vertices_received", "gauge", "Distinct stream vertices received.", static_cast<double>(r.vertices_received));
+  metric("vertices_total", "gauge", "Stream vertices the announcement promises.", static_cast<double>(r.vertices_total));
+  metric("mesh_vertices", "gauge", "Vertices of the rebuilt mesh.", static_cast<double>(r.mesh_vertices));
+  metric("mesh_faces", "gauge", "Faces of the rebuilt mesh.", static_cast<double>(r.mesh_faces));
+  metric("packets_received_total", "counter", "Datagrams received.", static_cast<double>(r.packets_received));
+  metric("packets_accepted_total", "counter", "Datagrams that carried new information.", static_cast<double>(r.packets_accepted));
+  metric("packets_duplicate_total", "counter", "Datagrams already seen.", static_cast<double>(r.packets_duplicate));
+  metric("packets_invalid_total", "counter", "Datagrams dropped as invalid.", static_cast<double>(r.packets_invalid));
+  metric("packets_other_session_total", "counter", "Valid datagrams of another session.", static_cast<double>(r.packets_other_session));
+  metric("packets_lost_estimate_total", "counter", "Datagrams missing from the cycle sequence.", static_cast<double>(r.packets_lost_estimate));
+  metric("packets_buffer_dropped_total", "counter", "Early datagrams beyond the buffer cap.", static_cast<double>(r.packets_buffer_dropped));
+  metric("queue_drops_total", "counter", "Datagrams dropped between socket and rebuild thread.", static_cast<double>(r.queue_drops));
+  metric("kernel_drops_total", "counter", "Datagrams the kernel dropped (socket buffer full).", static_cast<double>(r.kernel_drops));
+  metric("snapshots_written_total", "counter", "Snapshot files written.", static_cast<double>(r.snapshots_written));
+  metric("memory_bytes", "gauge", "Rebuild engine memory estimate.", static_cast<double>(r.memory_bytes));
+  if (r.seconds_to_first_packet) metric("seconds_to_first_packet", "gauge", "Start to first datagram.", *r.seconds_to_first_packet);
+  if (r.seconds_to_base) metric("seconds_to_base", "gauge", "Start to base mesh complete.", *r.seconds_to_base);
+  if (r.seconds_to_complete) metric("seconds_to_complete", "gauge", "Start to model complete.", *r.seconds_to_complete);
+  metric("updated_timestamp_seconds", "gauge", "When this file was written.", r.updated_at);
+  return out.str();
+}
+
+StatusWriter::StatusWriter(std::string status_path, std::string metrics_path)
+    : status_path_(std::move(status_path)), metrics_path_(std::move(metrics_path)) {}
+
+bool StatusWriter::write(const StatusReport& report, std::string* error) {
+  bool ok = true;
+  if (!status_path_.empty()) ok = write_file_atomically(status_path_, to_json(report).dump(2) + "\n", error);
+  if (!metrics_path_.empty()) ok = write_file_atomically(metrics_path_, to_prometheus(report), ok ? error : nullptr) && ok;
+  return ok;
+}
+
+}  // namespace meshcast::client
