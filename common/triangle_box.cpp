@@ -25,8 +25,13 @@ bool triangle_box_overlap(const Point& center, const Point& half, const Point& a
   // The triangle's plane.
   const Point e0 = v1 - v0, e1 = v2 - v1, e2 = v0 - v2;
   const Point n = e0 % e1;
-  const double r = half[0] * std::abs(n[0]) + half[1] * std::abs(n[1]) + half[2] * std::abs(n[2]);
-  if (std::abs(n | v0) > r) return false;
+  // For a (nearly) collinear triangle the computed normal is rounding noise and its plane
+  // would separate wrongly; the remaining axes are a complete set for a segment, so skip it
+  // (conservative for slivers with sin(angle) below 1e-12, which only costs a list entry).
+  if (n.sqrnorm() > 1e-24 * e0.sqrnorm() * e1.sqrnorm()) {
+    const double r = half[0] * std::abs(n[0]) + half[1] * std::abs(n[1]) + half[2] * std::abs(n[2]);
+    if (std::abs(n | v0) > r) return false;
+  }
   // The nine cross products of box axes and triangle edges.
   const Point* edges[3] = {&e0, &e1, &e2};
   for (const Point* e : edges) {

@@ -1,0 +1,32 @@
+// Distance between two triangle meshes by dense, deterministic surface sampling: the
+// symmetric Hausdorff and RMS distances, relative to the reference's bounding-box diagonal.
+#pragma once
+
+#include <cstddef>
+
+#include "common/mesh.hpp"
+
+namespace meshcast::geometry {
+
+// One direction (from sampled mesh to the other surface) and the symmetric figures.
+// hausdorff = max of the two one-sided maxima; rms = max of the two one-sided RMS values
+// (the stricter choice, like Hausdorff's max). All are divided by the reference's diagonal.
+struct SurfaceDistance {
+  double hausdorff = 0;
+  double rms = 0;
+  double hausdorff_to_reference = 0, hausdorff_from_reference = 0;
+  double rms_to_reference = 0, rms_from_reference = 0;
+  double diagonal = 0;          // of the reference's bounding box, absolute
+  std::size_t samples = 0;      // in both directions together
+};
+
+// Each face gets k² samples (centroids of its k×k barycentric subdivision, each weighted by
+// area/k²), k chosen so a direction totals about `samples_per_direction`; every vertex is
+// also sampled for the maximum. 0 means 4 × the larger face count, clamped to [50k, 1M].
+// Nearest points come from a VoxelGrid over the other mesh; non-finite points are skipped.
+SurfaceDistance surface_distance(const Mesh& mesh, const Mesh& reference, std::size_t samples_per_direction = 0);
+
+// Bounding-box diagonal of a mesh's (finite) vertices.
+double bounding_diagonal(const Mesh& mesh);
+
+}  // namespace meshcast::geometry

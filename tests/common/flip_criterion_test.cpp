@@ -1,0 +1,114 @@
+// Guards the §3.3.2 flip criterion: each rule on hand-made quads, the order in which they combine, and the no-fold-over guard.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/flip_criterion.hpp"
+
+using namespace meshcast::geometry;
+
+namespace {
+
+FlipQuad quad(Point a, Point b, Point c, Point d) {
+  FlipQuad q;
+  q.a = a;
+  q.b = b;
+  q.c = c;
+  q.d = d;
+  return q;
+}
+
+meshcast::proto::FlipParams params() { return meshcast::proto::FlipParams{}; }
+
+}  // namespace
+
+TEST(FlipCriterion, MinimumAngleFlipsTheLongDiagonalOfAFlatQuad) {
+  // A flat rhombus whose current diagonal a-b is the long one: flipping to c-d raises the minimum angle.
+  const auto q = quad(Point(-2, 0, 0), Point(2, 0, 0), Point(0, 1, 0), Point(0, -1, 0));
+  EXPECT_TRUE(flip_is_valid(q));
+  EXPECT_GT(min_angle_deg(q, true), min_angle_deg(q, false));
+  EXPECT_EQ(min_angle_rule(q, 10), FlipDecision::flip);
+  EXPECT_TRUE(flip_criterion(q, params()));
+  // The flipped configuration, seen from the other side, must stay put: no flip-flop.
+  const auto back = quad(Point(0, 1, 0), Point(0, -1, 0), Point(2, 0, 0), Point(-2, 0, 0));
+  EXPECT_FALSE(flip_criterion(back, params()));
+}
+
+TEST(FlipCriterion, NonConvexQuadIsNeverFlipped) {
+  // d lies inside triangle a-b-c's reflex corner region: the new triangles would overlap.
+  const auto q = quad(Point(0, 0, 0), Point(4, 0, 0), Point(1, 1, 0), Point(0.5, -0.2, 0));
+  const auto folded = quad(Point(0, 0, 0), Point(1, 0, 0), Point(3, 1, 0), Point(3, -1, 0));
+  EXPECT_FALSE(flip_is_valid(folded));
+  EXPECT_FALSE(flip_criterion(folded, params()));
+  // Degenerate: c, d collinear with a so a new triangle has zero area.
+  const auto flat = quad(Point(0, 0, 0), Point(2, 0, 0), Point(-1, 1, 0), Point(1, -1, 0));
+  EXPECT_FALSE(flip_is_valid(flat));
+  (void)q;
+}
+
+TEST(FlipCriterion, CreaseRuleFlipsAcrossARidge) {
+  // A roof ridge along c-d (x = 0, z = 1); the current edge a-b cuts across the ridge, making a deep crease.
+  const auto q = quad(Point(-3, 0, 0), Point(3, 0, 0), Point(0, 1, 1), Point(0, -1, 1));
+  EXPECT_GT(crease_angle_deg((q.b - q.a) % (q.c - q.a), (q.a - q.b) % (q.d - q.b)), 45);
+  EXPECT_EQ(crease_rule(q, 45), FlipDecision::flip);
+  EXPECT_TRUE(flip_criterion(q, params()));
+  // The ridge itself is kept: flipping it would make the deep crease.
+  const auto ridge = quad(Point(0, 1, 1), Point(0, -1, 1), Point(3, 0, 0), Point(-3, 0, 0));
+  EXPECT_EQ(crease_rule(ridge, 45), FlipDecision::keep);
+  EXPECT_FALSE(flip_criterion(ridge, params()));
+}
+
+TEST(FlipCriterion, AreaRatioRuleRemovesSlivers) {
+  // c almost on a-b: triangle (a, b, c) is a sliver beside a big (b, a, d).
+  const auto q = quad(Point(0, 0, 0), Point(2, 0, 0), Point(1, 0.01, 0), Point(1, -2, 0));
+  EXPECT_LT(area_ratio((q.b - q.a) % (q.c - q.a), (q.a - q.b) % (q.d - q.b)), 0.05);
+  EXPECT_EQ(area_ratio_rule(q, 0.05), FlipDecision::flip);
+  EXPECT_TRUE(flip_criterion(q, params()));
+  EXPECT_DOUBLE_EQ(area_ratio(Point(0, 0, 2), Point(0, 0, 1)), 0.5);
+}
+
+TEST(FlipCriterion, MinimumAngleIsOnlyUsedWhereFlat) {
+  // The rhombus of the first test, with c and d lifted so the crease is about 20°: the min-angle rule abstains.
+  const double lift = std::tan(10 * M_PI / 180);  // each half tilts by ~10° about a-b
+  const auto q = quad(Point(-2, 0, 0), Point(2, 0, 0), Point(0, 1, lift), Point(0, -1, lift));
+  EXPECT_EQ(min_angle_rule(q, 10), FlipDecision::keep);
+  EXPECT_EQ(min_angle_rule(q, 45), FlipDecision::flip);
+  auto p = params();
+  p.min_angle_max_crease_deg = 10;
+  p.crease_deg = 90;
+  p.normal_variation_deg = 360;
+  EXPECT_FALSE(flip_criterion(q, p));
+  p.min_angle_max_crease_deg = 45;
+  EXPECT_TRUE(flip_criterion(q, p));
+}
+
+TEST(FlipCriterion, NormalVariationCountsOuterNeighboursButNotFeatures) {
+  auto q = quad(Point(-1, 0, 0), Point(1, 0, 0), Point(0, 1, 0), Point(0, -1, 0));
+  EXPECT_DOUBLE_EQ(normal_variation_deg(q, false), 0);  // no neighbours: nothing to measure
+  q.outer = {Point(0, 0, 1), Point(0, 0, 1), Point(0, 0, 1), Point(0, 0, 1)};
+  EXPECT_NEAR(normal_variation_deg(q, false), 0, 1e-9);
+  q.outer[0] = Point(1, 0, 0);  // a neighbour at a right angle across side c-a
+  EXPECT_NEAR(normal_variation_deg(q, false), 90, 1e-9);
+  // A ripple: the surrounding surface continues the flipped pair's planes, so only the current
+  // diagonal makes the surface wave.
+  auto ripple = quad(Point(-1, 0, 0), Point(1, 0, 0), Point(0, 1, 0.25), Point(0, -1, 0.25));
+  const Point adc = ((ripple.d - ripple.a) % (ripple.c - ripple.a)).normalized();
+  const Point dbc = ((ripple.b - ripple.d) % (ripple.c - ripple.d)).normalized();
+  ripple.outer = {adc, dbc, adc, dbc};
+  EXPECT_NEAR(normal_variation_deg(ripple, true), 0, 1e-9);
+  EXPECT_EQ(crease_rule(ripple, 45), FlipDecision::undecided);
+  EXPECT_GT(normal_variation_deg(ripple, false), normal_variation_deg(ripple, true));
+  EXPECT_EQ(normal_variation_rule(ripple, 30), FlipDecision::flip);
+}
+
+TEST(FlipCriterion, RulesApplyInOrder) {
+  // A sliver on a ridge: the area-ratio rule decides before the crease rule is consulted.
+  const auto q = quad(Point(0, 0, 0), Point(2, 0, 0), Point(1, 0.01, 0), Point(1, -2, 0));
+  auto p = params();
+  p.area_ratio = 0;  // disable: the quad is flat, so nothing else objects, and min angle flips too
+  EXPECT_TRUE(flip_criterion(q, p));
+  p.min_angle_max_crease_deg = 0;  // and with min angle disabled nothing flips
+  EXPECT_FALSE(flip_criterion(q, p));
+  p.area_ratio = 0.05f;
+  EXPECT_TRUE(flip_criterion(q, p));
+}

@@ -1,0 +1,62 @@
+// Guards the surface distance metric: zero on identical meshes, the exact offset of parallel planes, one-sidedness, determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/surface_distance.hpp"
+
+using meshcast::geometry::Mesh;
+using meshcast::geometry::Point;
+using meshcast::geometry::surface_distance;
+
+namespace {
+
+// The square [0,1]² at height z, n×n quads, or only its left half (x ≤ 0.5).
+Mesh square(int n, double z, bool left_half = false) {
+  Mesh mesh;
+  std::vector<Mesh::VertexHandle> v;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) v.push_back(mesh.add_vertex(Point(double(i) / n, double(j) / n, z)));
+  auto at = [&](int i, int j) { return v[j * (n + 1) + i]; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < (left_half ? n / 2 : n); ++i) {
+      mesh.add_face(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+      mesh.add_face(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+    }
+  return mesh;
+}
+
+}  // namespace
+
+TEST(SurfaceDistance, IdenticalMeshesAreAtZero) {
+  const Mesh a = square(10, 0);
+  const auto d = surface_distance(a, a);
+  EXPECT_LT(d.hausdorff, 1e-15);  // rounding of the sample positions only
+  EXPECT_LT(d.rms, 1e-15);
+  EXPECT_GT(d.samples, 100000u);
+  EXPECT_DOUBLE_EQ(d.diagonal, std::sqrt(2.0));
+}
+
+TEST(SurfaceDistance, ParallelPlanesDifferByTheOffset) {
+  const Mesh a = square(7, 0.01), ref = square(13, 0);
+  const auto d = surface_distance(a, ref, 20000);
+  const double expected = 0.01 / std::sqrt(2.0);
+  EXPECT_NEAR(d.hausdorff, expected, 1e-12);
+  EXPECT_NEAR(d.rms, expected, 1e-12);
+  EXPECT_NEAR(d.rms_from_reference, expected, 1e-12);
+}
+
+TEST(SurfaceDistance, OneSidedDistancesSeeAMissingHalf) {
+  const Mesh half = square(10, 0, true), full = square(10, 0);
+  const auto d = surface_distance(half, full, 50000);
+  EXPECT_NEAR(d.hausdorff_to_reference, 0, 1e-12);  // every point of the half lies on the full square
+  EXPECT_NEAR(d.hausdorff_from_reference, 0.5 / std::sqrt(2.0), 1e-9);  // the far edge of the missing half
+  // RMS of the distance to the line x = 0.5 over the missing half, sqrt(∫ t² dt / 0.5 over [0,0.5]) weighted by half the area.
+  const double rms_abs = std::sqrt(0.5 * (0.5 * 0.5 / 3));
+  EXPECT_NEAR(d.rms_from_reference, rms_abs / std::sqrt(2.0), 2e-3);
+  EXPECT_DOUBLE_EQ(d.rms, d.rms_from_reference);
+  // Deterministic.
+  const auto again = surface_distance(half, full, 50000);
+  EXPECT_EQ(d.rms, again.rms);
+  EXPECT_EQ(d.hausdorff, again.hausdorff);
+}

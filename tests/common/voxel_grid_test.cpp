@@ -1,0 +1,173 @@
+// Guards the voxel grid: exact nearest face and nearest feature edge against brute force, incremental add/remove, the resolution rule.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "common/point_distance.hpp"
+#include "common/triangle_box.hpp"
+#include "common/voxel_grid.hpp"
+
+using meshcast::geometry::closest_point_on_segment;
+using meshcast::geometry::closest_point_on_triangle;
+using meshcast::geometry::face_corners;
+using meshcast::geometry::Mesh;
+using meshcast::geometry::Point;
+using meshcast::geometry::VoxelGrid;
+
+namespace {
+
+// A wavy height field over [0,1]², n×n quads, with every few edges tagged as feature.
+Mesh height_field(int n) {
+  Mesh mesh;
+  std::vector<Mesh::VertexHandle> v;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const double x = double(i) / n, y = double(j) / n;
+      v.push_back(mesh.add_vertex(Point(x, y, 0.15 * std::sin(6 * x) * std::cos(4 * y))));
+    }
+  auto at = [&](int i, int j) { return v[j * (n + 1) + i]; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      mesh.add_face(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+      mesh.add_face(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+    }
+  int k = 0;
+  for (auto e : mesh.edges()) mesh.status(e).set_feature(++k % 17 == 0);
+  return mesh;
+}
+
+meshcast::proto::Box unit_box() {
+  meshcast::proto::Box box;
+  box.min = {-0.01, -0.01, -0.2};
+  box.max = {1.01, 1.01, 0.2};
+  return box;
+}
+
+double brute_face(const Mesh& mesh, const Point& p, const std::vector<bool>* present = nullptr) {
+  double best = std::numeric_limits<double>::infinity();
+  for (auto f : mesh.faces()) {
+    if (present && !(*present)[f.idx()]) continue;
+    const auto c = face_corners(mesh, f);
+    best = std::min(best, closest_point_on_triangle(p, mesh.point(c[0]), mesh.point(c[1]), mesh.point(c[2])).squared_distance);
+  }
+  return best;
+}
+
+double brute_feature(const Mesh& mesh, const Point& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (auto e : mesh.edges()) {
+    if (!mesh.status(e).feature()) continue;
+    const auto h = mesh.halfedge_handle(e, 0);
+    best = std::min(best, closest_point_on_segment(p, mesh.point(mesh.from_vertex_handle(h)),
+                                                   mesh.point(mesh.to_vertex_handle(h))).squared_distance);
+  }
+  return best;
+}
+
+}  // namespace
+
+TEST(VoxelGrid, NearestFaceMatchesBruteForce) {
+  const Mesh mesh = height_field(30);
+  for (double cell : {0.013, 0.05, 0.3}) {
+    VoxelGrid grid(unit_box(), cell);
+    grid.add_all(mesh);
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<double> u(-0.3, 1.3);
+    for (int i = 0; i < 2000; ++i) {
+      // Points near the surface, far from it and outside the grid's box.
+      const Point p(u(rng), u(rng), (i % 3 == 0 ? 0.02 : 0.6) * u(rng));
+      const auto hit = grid.nearest_face(mesh, p);
+      ASSERT_TRUE(hit);
+      ASSERT_DOUBLE_EQ(hit->squared_distance, brute_face(mesh, p)) << "cell " << cell << " point " << i;
+    }
+  }
+}
+
+TEST(VoxelGrid, EveryFaceIsListedWhereItLies) {
+  const Mesh mesh = height_field(20);
+  VoxelGrid grid(unit_box(), 0.02);
+  grid.add_all(mesh);
+  for (auto f : mesh.faces()) {
+    const auto c = face_corners(mesh, f);
+    const Point centroid = (mesh.point(c[0]) + mesh.point(c[1]) + mesh.point(c[2])) / 3;
+    const auto listed = grid.faces_at(centroid);
+    EXPECT_NE(std::find(listed.begin(), listed.end(), std::uint32_t(f.idx())), listed.end());
+  }
+  // A face spanning several voxels is listed more than once, never fewer times than the faces.
+  EXPECT_GT(grid.entries(), mesh.n_faces());
+}
+
+TEST(VoxelGrid, AddAndRemoveKeepTheQueryExact) {
+  const Mesh mesh = height_field(25);
+  VoxelGrid grid(unit_box(), 0.04);
+  grid.add_all(mesh);
+  std::vector<bool> present(mesh.n_faces(), true);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(0, 1);
+  // Remove two thirds at random, re-add some, then check against brute force over what is left.
+  for (auto f : mesh.faces())
+    if (u(rng) < 0.66) {
+      grid.remove(mesh, f);
+      present[f.idx()] = false;
+    }
+  for (auto f : mesh.faces())
+    if (!present[f.idx()] && u(rng) < 0.2) {
+      grid.add(mesh, f);
+      present[f.idx()] = true;
+    }
+  for (int i = 0; i < 2000; ++i) {
+    const Point p(u(rng), u(rng), 0.1 * u(rng));
+    const auto hit = grid.nearest_face(mesh, p);
+    ASSERT_TRUE(hit);
+    ASSERT_TRUE(present[hit->face.idx()]);
+    ASSERT_DOUBLE_EQ(hit->squared_distance, brute_face(mesh, p, &present));
+  }
+  for (auto f : mesh.faces())
+    if (present[f.idx()]) grid.remove(mesh, f);
+  EXPECT_EQ(grid.entries(), 0u);
+  EXPECT_FALSE(grid.nearest_face(mesh, Point(0.5, 0.5, 0)));
+}
+
+TEST(VoxelGrid, NearestFeatureEdgeMatchesBruteForce) {
+  const Mesh mesh = height_field(30);
+  VoxelGrid grid(unit_box(), 0.03);
+  grid.add_all(mesh);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-0.1, 1.1);
+  for (int i = 0; i < 2000; ++i) {
+    const Point p(u(rng), u(rng), 0.1 * u(rng));
+    const auto hit = grid.nearest_feature_edge(mesh, p);
+    ASSERT_TRUE(hit);
+    ASSERT_TRUE(mesh.status(mesh.edge_handle(hit->halfedge)).feature());
+    // The same edge may be measured from its other end: equal up to rounding.
+    ASSERT_NEAR(hit->squared_distance, brute_feature(mesh, p), 1e-15);
+    ASSERT_LT((hit->point - p).sqrnorm() - hit->squared_distance, 1e-15);
+  }
+  Mesh plain = height_field(5);
+  for (auto e : plain.edges()) plain.status(e).set_feature(false);
+  VoxelGrid none(unit_box(), 0.1);
+  none.add_all(plain);
+  EXPECT_FALSE(none.nearest_feature_edge(plain, Point(0.5, 0.5, 0)));
+}
+
+TEST(VoxelGrid, ResolutionRuleAndCap) {
+  // h² = k · A / F: the surface of the unit cube (area 6) expecting 60000 faces.
+  meshcast::proto::Box box;
+  box.max = {1, 1, 1};
+  const double h = VoxelGrid::cell_size_for(box, 6.0, 60000);
+  EXPECT_NEAR(h, std::sqrt(VoxelGrid::kFaceAreasPerVoxel * 6 / 60000), 1e-12);
+  // A huge surface area in a small box would ask for more voxels than the cap allows.
+  const double capped = VoxelGrid::cell_size_for(box, 1e-6, 1000000);
+  VoxelGrid grid(box, 1e-6, 1000000);
+  const auto d = grid.dims();
+  EXPECT_LE(double(d[0]) * d[1] * d[2], VoxelGrid::kMaxVoxelsPerFace * 1000000);
+  EXPECT_GT(capped, std::sqrt(VoxelGrid::kFaceAreasPerVoxel * 1e-6 / 1000000));
+  // Hostile input: NaN box and zero area still give a usable grid.
+  meshcast::proto::Box nan_box;
+  nan_box.min = {std::nan(""), 0, 0};
+  VoxelGrid odd(nan_box, 0.0, 0);
+  EXPECT_GE(odd.dims()[0], 1);
+}
