@@ -1,0 +1,154 @@
+#include "server/channel.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <spdlog/spdlog.h>
+
+#include "common/mesh_io.hpp"
+#include "common/multicast.hpp"
+#include "common/units.hpp"
+#include "proto/stream_file.hpp"
+#include "server/decompose/decomposer.hpp"
+
+namespace meshcast::server {
+namespace {
+
+std::size_t header_overhead(const ChannelConfig& config) {
+  return config.group.address.is_v6() ? kIpv6UdpOverhead : kIpv4UdpOverhead;
+}
+
+bool has_extension(const std::string& path, const char* ext) {
+  auto e = std::filesystem::path(path).extension().string();
+  for (auto& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e == ext;
+}
+
+proto::Stream load_stream(const ChannelConfig& config, std::string* origin) {
+  const auto& path = config.model;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw ConfigError("cannot read model " + path + ": no such file");
+  if (has_extension(path, ".mcs")) {
+    std::ifstream in(path, std::ios::binary);
+    std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (!in.good() && !in.eof()) throw ConfigError("cannot read model " + path);
+    auto stream = proto::decode_stream_file(bytes);
+    if (!stream) throw ConfigError("model " + path + " is not a valid .mcs file: " + std::string(proto::to_string(stream.error())));
+    *origin = "stream file";
+    return std::move(stream).value();
+  }
+  const auto started = std::chrono::steady_clock::now();
+  auto load = geometry::read_mesh(path);
+  if (!load.ok()) throw ConfigError("cannot read model " + path + ": " + load.error);
+  DecomposeOptions options;
+  options.base_faces = config.base_faces;
+  options.quant_bits = config.quant_bits;
+  if (config.feature_angle_deg) options.feature_angle_deg = *config.feature_angle_deg;
+  options.model_name = std::filesystem::path(path).stem().string().substr(0, proto::kMaxModelName);
+  Decomposition decomposition;
+  try {
+    decomposition = decompose(load.mesh, options);
+  } catch (const std::exception& e) {
+    throw ConfigError("cannot prepare model " + path + ": " + e.what());
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  char text[64];
+  std::snprintf(text, sizeof text, "mesh prepared in %.2f s", seconds);
+  *origin = text;
+  return std::move(decomposition.stream);
+}
+
+std::string seconds(double s) {
+  char text[32];
+  std::snprintf(text, sizeof text, s < 10 ? "%.3f s" : "%.1f s", s);
+  return text;
+}
+
+}  // namespace
+
+Broadcast prepare_broadcast(const ChannelConfig& config) {
+  Broadcast broadcast;
+  const auto stream = load_stream(config, &broadcast.origin);
+  if (stream.base.positions.size() < 3 || stream.base.faces.empty()) {
+    throw ConfigError("model " + config.model + " has no base mesh");
+  }
+  const auto packets = proto::packetize(stream, config.packet_size);
+  const auto overhead = header_overhead(config);
+  const auto k = std::max<std::uint32_t>(1, static_cast<std::uint32_t>(packets.chunks.size()));
+  std::uint32_t j = 1;
+  if (config.j > 0) {
+    j = config.j;
+    if (j > k) {
+      spdlog::warn("[{}] j = {} is more than the {} chunks; using j = {}", config.name, j, k, k);
+      j = k;
+    }
+  } else if (config.latency) {
+    j = j_for_latency(packets, *config.latency, config.rate_bps, overhead);
+    const auto segment = segment_time(packets, j, config.rate_bps, overhead);
+    if (segment > *config.latency) {
+      spdlog::warn("[{}] latency {} ms is out of reach at {}: even j = {} gives segments of {} ms", config.name,
+                   config.latency->count() / 1000.0, common::format_rate(static_cast<double>(config.rate_bps)), j,
+                   segment.count() / 1000.0);
+    }
+  }
+  broadcast.carousel = std::make_shared<const Carousel>(packets, j, config.rate_bps, overhead);
+  broadcast.n = static_cast<std::uint32_t>(stream.base.positions.size() + stream.vertices.size());
+  return broadcast;
+}
+
+std::vector<std::string> describe(const ChannelConfig& config, const Broadcast& broadcast) {
+  const auto& c = *broadcast.carousel;
+  const auto& a = c.announce();
+  const double s = static_cast<double>(a.cycle_us) / 1e6;
+  const double extra = static_cast<double>((a.j - 1) * c.base_bytes());
+  const double without = static_cast<double>(c.bytes_per_cycle()) - extra;
+  char line[512];
+  std::vector<std::string> lines;
+  std::snprintf(line, sizeof line, "[%s] %s (%s, %s) -> %s at %s, session %016llx", config.name.c_str(),
+                a.model_name.c_str(), config.model.c_str(), broadcast.origin.c_str(), config.group.to_string().c_str(),
+                common::format_rate(static_cast<double>(config.rate_bps)).c_str(),
+                static_cast<unsigned long long>(c.session_id()));
+  lines.emplace_back(line);
+  std::snprintf(line, sizeof line,
+                "[%s] n = %u vertices (%u base + %u stream), m = %u, k = %u, j = %u; %u packets per cycle "
+                "(%u base fragments, %u vertex packets), %llu bytes per cycle",
+                config.name.c_str(), broadcast.n, a.base_vertices, a.stream_vertices, a.chunk_size, a.chunks, a.j,
+                a.packets_per_cycle, a.base_fragments, a.vertex_packets,
+                static_cast<unsigned long long>(c.bytes_per_cycle()));
+  lines.emplace_back(line);
+  std::snprintf(line, sizeof line,
+                "[%s] cycle time s = %s, segment time s/j = %s, expected tune-in wait s/(2j) = %s; "
+                "redundancy (j-1)/k = %.2f%%, measured extra bytes per cycle %.0f = %.2f%%",
+                config.name.c_str(), seconds(s).c_str(), seconds(s / a.j).c_str(), seconds(s / (2.0 * a.j)).c_str(),
+                a.chunks ? 100.0 * (a.j - 1) / a.chunks : 0.0, extra, without > 0 ? 100.0 * extra / without : 0.0);
+  lines.emplace_back(line);
+  return lines;
+}
+
+Channel::Channel(asio::io_context& io, ChannelConfig config, Broadcast broadcast)
+    : config_(std::move(config)), broadcast_(std::move(broadcast)) {
+  auto socket = common::open_sender(io, config_.group, config_.sender);
+  SenderSettings settings;
+  settings.rate_bps = config_.rate_bps;
+  settings.header_overhead = header_overhead(config_);
+  settings.drop = config_.drop;
+  settings.seed = config_.seed;
+  sender_ = Sender::create(io, std::move(socket), broadcast_.carousel, settings);
+}
+
+Channel::~Channel() { sender_->stop(); }
+
+bool Channel::same_as(const ChannelConfig& config, const Broadcast& broadcast) const {
+  const auto& a = config_;
+  const auto& b = config;
+  return a.group.address == b.group.address && a.group.port == b.group.port &&
+         a.sender.interface == b.sender.interface && a.sender.ttl == b.sender.ttl &&
+         a.sender.loopback == b.sender.loopback && a.sender.source == b.sender.source && a.rate_bps == b.rate_bps &&
+         a.drop == b.drop && a.seed == b.seed && broadcast_.carousel->session_id() == broadcast.carousel->session_id() &&
+         broadcast_.carousel->cycle() == broadcast.carousel->cycle();
+}
+
+}  // namespace meshcast::server

@@ -1,0 +1,57 @@
+// A channel: one model broadcast on one group. prepare_broadcast() does the slow part
+// (model → Stream → Packetized → Carousel); Channel opens the socket and runs the sender.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <asio/io_context.hpp>
+
+#include "proto/packetizer.hpp"
+#include "server/carousel.hpp"
+#include "server/sender.hpp"
+#include "server/server_config.hpp"
+
+namespace meshcast::server {
+
+// Everything a channel sends, built once from its model.
+struct Broadcast {
+  std::shared_ptr<const Carousel> carousel;
+  std::uint32_t n = 0;  // base + stream vertices
+  std::string origin;   // "stream file" or "mesh prepared in 1.23 s"
+};
+
+// Loads the model (.mcs, or a mesh prepared in memory by the decomposer) and builds
+// the carousel. Throws ConfigError with one line if the model is unusable.
+Broadcast prepare_broadcast(const ChannelConfig& config);
+
+// The start-up lines of §4: n, m, k, j, packets per cycle, base fragments, cycle and
+// segment time, expected tune-in wait, redundancy (j−1)/k beside the measured extra bytes.
+std::vector<std::string> describe(const ChannelConfig& config, const Broadcast& broadcast);
+
+class Channel {
+ public:
+  // Opens the sender socket; throws std::system_error (one line) if that fails.
+  Channel(asio::io_context& io, ChannelConfig config, Broadcast broadcast);
+  ~Channel();
+  Channel(const Channel&) = delete;
+  Channel& operator=(const Channel&) = delete;
+
+  void start() { sender_->start(); }
+  void stop() { sender_->stop(); }
+
+  // True if `config` and `broadcast` would send exactly what this channel sends, the same way.
+  bool same_as(const ChannelConfig& config, const Broadcast& broadcast) const;
+
+  const ChannelConfig& config() const { return config_; }
+  const Carousel& carousel() const { return *broadcast_.carousel; }
+  const SenderStats& stats() const { return sender_->stats(); }
+
+ private:
+  ChannelConfig config_;
+  Broadcast broadcast_;
+  std::shared_ptr<Sender> sender_;
+};
+
+}  // namespace meshcast::server

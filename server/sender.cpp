@@ -1,0 +1,117 @@
+#include "server/sender.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+
+#include <asio/post.hpp>
+#include <spdlog/spdlog.h>
+
+namespace meshcast::server {
+namespace {
+
+std::size_t largest_datagram(const Carousel& carousel) {
+  std::size_t largest = 0;
+  for (const auto& d : carousel.cycle()) largest = std::max(largest, d.size());
+  return largest;
+}
+
+}  // namespace
+
+std::shared_ptr<Sender> Sender::create(asio::io_context& io, asio::ip::udp::socket socket,
+                                       std::shared_ptr<const Carousel> carousel, const SenderSettings& settings) {
+  return std::shared_ptr<Sender>(new Sender(io, std::move(socket), std::move(carousel), settings));
+}
+
+Sender::Sender(asio::io_context& io, asio::ip::udp::socket socket, std::shared_ptr<const Carousel> carousel,
+               const SenderSettings& settings)
+    : socket_(std::move(socket)),
+      timer_(io),
+      carousel_(std::move(carousel)),
+      settings_(settings),
+      pacer_(settings.rate_bps,
+             settings.burst_bytes != 0
+                 ? settings.burst_bytes
+                 : default_burst_bytes(settings.rate_bps, largest_datagram(*carousel_) + settings.header_overhead),
+             settings.header_overhead, Pacer::Clock::now()),
+      rng_(settings.seed),
+      drop_(std::clamp(settings.drop, 0.0, 1.0)) {
+  for (std::size_t i = 0; i < kBatch; ++i) {
+    messages_[i].msg_hdr.msg_iov = &iovecs_[i];
+    messages_[i].msg_hdr.msg_iovlen = 1;
+  }
+}
+
+void Sender::start() {
+  if (!stopped_ || carousel_->cycle().empty()) return;
+  stopped_ = false;
+  do_send();
+}
+
+void Sender::stop() {
+  stopped_ = true;
+  timer_.cancel();
+}
+
+void Sender::advance() {
+  if (++next_ == carousel_->cycle().size()) {
+    next_ = 0;
+    ++stats_.cycles;
+  }
+}
+
+void Sender::do_send() {
+  if (stopped_) return;
+  const auto& cycle = carousel_->cycle();
+  const auto now = Pacer::Clock::now();
+  // Everything the bucket allows now goes out, in batches; then sleep until the next one may.
+  std::size_t sent_now = 0;
+  std::size_t batch = 0;
+  while (sent_now < 4 * kBatch && pacer_.try_send(cycle[next_].size(), now)) {
+    const auto& datagram = cycle[next_];
+    if (settings_.drop > 0 && drop_(rng_)) {
+      ++stats_.dropped;
+    } else {
+      iovecs_[batch].iov_base = const_cast<std::uint8_t*>(datagram.data());
+      iovecs_[batch].iov_len = datagram.size();
+      if (++batch == kBatch) {
+        flush(batch);
+        batch = 0;
+      }
+    }
+    ++sent_now;
+    advance();
+  }
+  flush(batch);
+  auto self = shared_from_this();
+  if (sent_now == 4 * kBatch) {
+    // Still behind: let other channels and signals in, then carry on at once.
+    asio::post(timer_.get_executor(), [self] { self->do_send(); });
+    return;
+  }
+  timer_.expires_at(now + pacer_.wait(cycle[next_].size(), now));
+  timer_.async_wait([self](const std::error_code& ec) {
+    if (!ec) self->do_send();
+  });
+}
+
+void Sender::flush(std::size_t count) {
+  std::size_t done = 0;
+  while (done < count) {
+    const int n = ::sendmmsg(socket_.native_handle(), &messages_[done], static_cast<unsigned>(count - done), 0);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      // A refused datagram (ENOBUFS, ENETUNREACH while an interface flaps) is skipped, not fatal.
+      if (stats_.send_errors++ % 1000 == 0) spdlog::debug("send failed: {} ({} so far)", std::strerror(errno), stats_.send_errors);
+      ++done;
+      continue;
+    }
+    for (int i = 0; i < n; ++i) {
+      ++stats_.datagrams;
+      stats_.bytes += iovecs_[done + static_cast<std::size_t>(i)].iov_len;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+}  // namespace meshcast::server

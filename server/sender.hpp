@@ -1,0 +1,72 @@
+// The paced sender: repeats a carousel's prebuilt datagrams forever on a connected
+// multicast socket, timed by a steady_timer and the token bucket; counts what it does.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+
+#include <sys/socket.h>
+
+#include <asio/io_context.hpp>
+#include <asio/ip/udp.hpp>
+#include <asio/steady_timer.hpp>
+
+#include "server/carousel.hpp"
+#include "server/pacer.hpp"
+
+namespace meshcast::server {
+
+struct SenderSettings {
+  std::uint64_t rate_bps = 10'000'000;
+  std::size_t header_overhead = kIpv4UdpOverhead;
+  std::uint64_t burst_bytes = 0;  // 0: default_burst_bytes()
+  double drop = 0;                // fraction of datagrams dropped before sending
+  std::uint64_t seed = 1;         // of the drop pattern
+};
+
+struct SenderStats {
+  std::uint64_t datagrams = 0;    // handed to the socket
+  std::uint64_t bytes = 0;        // UDP payload bytes handed to the socket
+  std::uint64_t dropped = 0;      // by --drop
+  std::uint64_t send_errors = 0;  // refused by the socket (counted, then skipped)
+  std::uint64_t cycles = 0;       // complete cycles
+};
+
+class Sender : public std::enable_shared_from_this<Sender> {
+ public:
+  // Call start() to begin; the shared_ptr keeps the sender alive while a timer is pending.
+  static std::shared_ptr<Sender> create(asio::io_context& io, asio::ip::udp::socket socket,
+                                        std::shared_ptr<const Carousel> carousel, const SenderSettings& settings);
+  void start();
+  void stop();
+
+  const SenderStats& stats() const { return stats_; }
+  const Carousel& carousel() const { return *carousel_; }
+
+ private:
+  Sender(asio::io_context& io, asio::ip::udp::socket socket, std::shared_ptr<const Carousel> carousel,
+         const SenderSettings& settings);
+  void do_send();
+  void flush(std::size_t count);
+  void advance();
+
+  static constexpr std::size_t kBatch = 32;  // datagrams per sendmmsg
+
+  asio::ip::udp::socket socket_;
+  asio::steady_timer timer_;
+  std::shared_ptr<const Carousel> carousel_;
+  SenderSettings settings_;
+  Pacer pacer_;
+  std::mt19937_64 rng_;
+  std::bernoulli_distribution drop_;
+  std::size_t next_ = 0;  // position in the cycle
+  bool stopped_ = true;
+  SenderStats stats_;
+  std::array<mmsghdr, kBatch> messages_{};
+  std::array<iovec, kBatch> iovecs_{};
+};
+
+}  // namespace meshcast::server

@@ -1,0 +1,235 @@
+#include "server/server_config.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <fstream>
+#include <set>
+
+#include <CLI/CLI.hpp>
+
+#include "common/cli_units.hpp"
+#include "common/logging.hpp"
+#include "common/units.hpp"
+#include "proto/datagram.hpp"
+#include "proto/types.hpp"
+
+namespace meshcast::server {
+namespace {
+
+// Keys a channel takes, in the config file and (with "--") on the command line.
+const std::set<std::string>& channel_keys() {
+  static const std::set<std::string> keys{"model",   "group",      "interface",  "ttl",        "loopback",
+                                          "source",  "rate",       "j",          "latency",    "packet-size",
+                                          "quant-bits", "base-faces", "feature-angle", "drop", "seed"};
+  return keys;
+}
+
+std::string normalize_key(std::string key) {
+  std::replace(key.begin(), key.end(), '_', '-');
+  return key;
+}
+
+template <class T>
+bool parse_number(const std::string& text, T* out) {
+  auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), *out);
+  return ec == std::errc{} && end == text.data() + text.size() && !text.empty();
+}
+
+bool parse_bool(std::string text, bool* out) {
+  std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (text == "1" || text == "true" || text == "yes" || text == "on") return *out = true, true;
+  if (text == "0" || text == "false" || text == "no" || text == "off") return *out = false, true;
+  return false;
+}
+
+std::string get(const Settings& s, const std::string& key) {
+  auto it = s.find(key);
+  return it == s.end() ? std::string() : it->second;
+}
+
+}  // namespace
+
+ChannelConfig make_channel(const std::string& name, const Settings& settings) {
+  ChannelConfig c;
+  c.name = name;
+  auto fail = [&](const std::string& why) -> ConfigError {
+    return ConfigError(name == "main" ? why : "channel [" + name + "]: " + why);
+  };
+  for (const auto& [key, value] : settings) {
+    if (!channel_keys().count(key)) throw fail("unknown option '" + key + "'");
+  }
+  c.model = get(settings, "model");
+  if (c.model.empty()) throw fail("no model: give --model FILE (.mcs or a mesh)");
+  const auto group_text = get(settings, "group");
+  if (group_text.empty()) throw fail("no group: give --group ADDR:PORT");
+  std::string error;
+  auto group = common::parse_group(group_text, &error);
+  if (!group) throw fail(error);
+  c.group = *group;
+
+  c.sender.interface = get(settings, "interface");
+  c.sender.source = get(settings, "source");
+  if (auto t = get(settings, "ttl"); !t.empty()) {
+    if (!parse_number(t, &c.sender.ttl) || c.sender.ttl < 0 || c.sender.ttl > 255) throw fail("ttl must be 0..255: " + t);
+  }
+  if (auto t = get(settings, "loopback"); !t.empty()) {
+    if (!parse_bool(t, &c.sender.loopback)) throw fail("loopback must be on or off: " + t);
+  }
+  if (auto t = get(settings, "rate"); !t.empty()) {
+    auto rate = common::parse_rate(t);
+    if (!rate) throw fail("not a bit rate (e.g. 10M, 1.5G, 500k): " + t);
+    if (*rate == 0) throw fail("the rate must be above 0");
+    if (*rate > 100'000'000'000ull) throw fail("the rate must be at most 100G: " + t);
+    c.rate_bps = *rate;
+  }
+  const auto j_text = get(settings, "j");
+  const auto latency_text = get(settings, "latency");
+  if (!j_text.empty() && !latency_text.empty()) throw fail("give j or latency, not both");
+  if (!j_text.empty() && (!parse_number(j_text, &c.j) || c.j == 0)) throw fail("j must be a whole number >= 1: " + j_text);
+  if (!latency_text.empty()) {
+    c.latency = common::parse_duration(latency_text);
+    if (!c.latency || c.latency->count() <= 0) throw fail("latency must be a duration above 0 (e.g. 500ms): " + latency_text);
+  }
+  if (auto t = get(settings, "packet-size"); !t.empty()) {
+    auto size = common::parse_size(t);
+    if (!size || *size < proto::kMinPacketSize || *size > proto::kMaxPacketSize) {
+      throw fail("packet size must be " + std::to_string(proto::kMinPacketSize) + ".." +
+                 std::to_string(proto::kMaxPacketSize) + " bytes: " + t);
+    }
+    c.packet_size = static_cast<std::size_t>(*size);
+  }
+  if (auto t = get(settings, "quant-bits"); !t.empty()) {
+    if (!parse_number(t, &c.quant_bits) || c.quant_bits < proto::kMinQuantBits || c.quant_bits > proto::kMaxQuantBits) {
+      throw fail("quant bits must be " + std::to_string(proto::kMinQuantBits) + ".." +
+                 std::to_string(proto::kMaxQuantBits) + ": " + t);
+    }
+  }
+  if (auto t = get(settings, "base-faces"); !t.empty()) {
+    if (!parse_number(t, &c.base_faces) || c.base_faces < 4) throw fail("base faces must be a whole number >= 4: " + t);
+  }
+  if (auto t = get(settings, "feature-angle"); !t.empty()) {
+    double angle = 0;
+    if (!parse_number(t, &angle) || angle < 0 || angle > 180) throw fail("feature angle must be 0..180 degrees: " + t);
+    c.feature_angle_deg = angle;
+  }
+  if (auto t = get(settings, "drop"); !t.empty()) {
+    if (!parse_number(t, &c.drop) || !(c.drop >= 0 && c.drop < 1)) throw fail("drop must be a fraction 0 <= P < 1: " + t);
+  }
+  if (auto t = get(settings, "seed"); !t.empty()) {
+    if (!parse_number(t, &c.seed)) throw fail("seed must be a whole number: " + t);
+  }
+  return c;
+}
+
+std::optional<CommandLine> parse_command_line(int argc, const char* const* argv, int* exit_code) {
+  CLI::App app{"meshcast-server: broadcasts meshes over UDP multicast as a carousel (B S_0 B S_1 ... B S_(j-1))",
+               "meshcast-server"};
+  app.get_formatter()->column_width(34);
+  CommandLine result;
+  std::map<std::string, std::string> values;
+  auto option = [&](const std::string& key, const std::string& help) {
+    return app.add_option("--" + key, values[key], help);
+  };
+  option("model", "mesh (.off .obj .ply .stl, prepared in memory) or .mcs stream file")->type_name("FILE");
+  option("group", "multicast group, 239.255.0.1:5000 or [ff15::1]:5000")->type_name("ADDR:PORT");
+  option("interface", "send on this interface (IPv4 address, name or index)")->type_name("IF");
+  option("ttl", "multicast hops (default 1)")->type_name("N");
+  option("loopback", "deliver to receivers on this host too (default on)")->type_name("on|off");
+  option("source", "source address to send from")->type_name("IP");
+  option("rate", "bits per second counting IP and UDP headers (default 10M)")->check(common::rate_validator())->type_name("RATE");
+  option("j", "base-mesh repetitions (sub-sequences) per cycle")->type_name("J");
+  option("latency", "pick the smallest j whose segment time is at most this")->check(common::duration_validator())->type_name("DURATION");
+  option("packet-size", "largest datagram, 512..65000 bytes (default 1200)")->type_name("BYTES");
+  option("quant-bits", "quantization bits per axis for mesh input, 8..24 (default 16)")->type_name("B");
+  option("base-faces", "base-mesh size for mesh input (default 1000)")->type_name("N");
+  option("feature-angle", "feature-edge dihedral angle for mesh input")->type_name("DEG");
+  option("drop", "drop this seeded fraction of datagrams before sending (demos, tests)")->type_name("P");
+  option("seed", "seed of the drop pattern (default 1)")->type_name("S");
+  std::string log_level;
+  app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off (default info)")->type_name("LEVEL");
+  app.add_option("--config", result.config_path, "config file: top-level defaults and one [section] per channel")
+      ->type_name("FILE");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();
+    *exit_code = 0;
+    return std::nullopt;
+  } catch (const CLI::ParseError& e) {
+    throw ConfigError(e.what());
+  }
+  for (const auto& [key, value] : values) {
+    if (app.count("--" + key) > 0) result.settings[key] = value;
+  }
+  if (app.count("--log-level") > 0) result.settings["log-level"] = log_level;
+  *exit_code = 0;
+  return result;
+}
+
+ServerConfig resolve_config(const CommandLine& command_line) {
+  Settings file_top;
+  std::vector<std::pair<std::string, Settings>> sections;
+  if (!command_line.config_path.empty()) {
+    std::ifstream in(command_line.config_path);
+    if (!in) throw ConfigError("cannot read config file " + command_line.config_path);
+    std::vector<CLI::ConfigItem> items;
+    try {
+      items = CLI::ConfigTOML().from_config(in);
+    } catch (const std::exception& e) {
+      throw ConfigError("config file " + command_line.config_path + ": " + e.what());
+    }
+    for (const auto& item : items) {
+      if (item.name == "++" || item.name == "--") continue;  // CLI11's section markers
+      const std::string key = normalize_key(item.name);
+      std::string value;
+      for (const auto& input : item.inputs) value += (value.empty() ? "" : ",") + input;
+      const bool top = item.parents.empty() || (item.parents.size() == 1 && item.parents[0] == "default");
+      if (top) {
+        file_top[key] = value;
+        continue;
+      }
+      std::string section;
+      for (const auto& p : item.parents) section += (section.empty() ? "" : ".") + p;
+      auto it = std::find_if(sections.begin(), sections.end(), [&](const auto& s) { return s.first == section; });
+      if (it == sections.end()) it = sections.insert(sections.end(), {section, {}});
+      it->second[key] = value;
+    }
+  }
+  auto merged = [&](const Settings& section) {
+    Settings s = file_top;
+    for (const auto& [k, v] : command_line.settings) s[k] = v;
+    for (const auto& [k, v] : section) s[k] = v;
+    return s;
+  };
+
+  ServerConfig config;
+  Settings top = merged({});
+  if (auto it = top.find("log-level"); it != top.end()) {
+    if (!common::is_log_level(it->second)) throw ConfigError("unknown log level: " + it->second);
+    config.log_level = it->second;
+    top.erase(it);
+  }
+  if (sections.empty()) {
+    config.channels.push_back(make_channel("main", top));
+  } else {
+    for (const auto& [name, section] : sections) {
+      if (section.count("log-level")) throw ConfigError("channel [" + name + "]: log-level belongs at the top level");
+      Settings s = merged(section);
+      s.erase("log-level");
+      config.channels.push_back(make_channel(name, s));
+    }
+  }
+  for (std::size_t a = 0; a < config.channels.size(); ++a) {
+    for (std::size_t b = a + 1; b < config.channels.size(); ++b) {
+      const auto& ga = config.channels[a].group;
+      const auto& gb = config.channels[b].group;
+      if (ga.address == gb.address && ga.port == gb.port) {
+        throw ConfigError("channels [" + config.channels[a].name + "] and [" + config.channels[b].name +
+                          "] both send to " + ga.to_string());
+      }
+    }
+  }
+  return config;
+}
+
+}  // namespace meshcast::server

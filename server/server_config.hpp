@@ -1,0 +1,65 @@
+// meshcast-server's options: the command line, or --config FILE with one [section] per
+// channel. Everything is validated here, so a bad value is one line and exit 2.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/multicast.hpp"
+
+namespace meshcast::server {
+
+// One line that says what is wrong with the options or the config file.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ChannelConfig {
+  std::string name;    // the config section, or "main" from the command line
+  std::string model;   // .mcs stream file or mesh file
+  common::GroupEndpoint group;
+  common::SenderOptions sender;
+  std::uint64_t rate_bps = 10'000'000;
+  std::uint32_t j = 0;  // 0: from latency if given, else 1
+  std::optional<std::chrono::microseconds> latency;
+  std::size_t packet_size = 1200;
+  int quant_bits = 16;
+  std::size_t base_faces = 1000;
+  std::optional<double> feature_angle_deg;  // unset: the decomposer's default
+  double drop = 0;
+  std::uint64_t seed = 1;
+};
+
+struct ServerConfig {
+  std::string log_level = "info";
+  std::vector<ChannelConfig> channels;
+};
+
+// Option values as text by key ("rate" -> "10M"), before validation.
+using Settings = std::map<std::string, std::string>;
+
+// What the command line said: the options given explicitly and the config file, if any.
+struct CommandLine {
+  Settings settings;
+  std::string config_path;
+};
+
+// Parses argv. --help prints usage and returns nullopt with *exit_code = 0;
+// a bad option throws ConfigError.
+std::optional<CommandLine> parse_command_line(int argc, const char* const* argv, int* exit_code);
+
+// The command line plus the config file (read now, so SIGHUP calls it again):
+// a section's keys win over the command line, which wins over the file's top level.
+// Throws ConfigError.
+ServerConfig resolve_config(const CommandLine& command_line);
+
+// The channel a set of settings describes; throws ConfigError naming the channel.
+ChannelConfig make_channel(const std::string& name, const Settings& settings);
+
+}  // namespace meshcast::server

@@ -1,0 +1,203 @@
+#include "server/server_daemon.hpp"
+
+#include <csignal>
+#include <cstdio>
+
+#include <sys/prctl.h>
+
+#include <asio/post.hpp>
+#include <spdlog/spdlog.h>
+
+#include "common/logging.hpp"
+#include "common/sd_notify.hpp"
+#include "common/units.hpp"
+
+namespace meshcast::server {
+namespace {
+
+constexpr auto kStatusInterval = std::chrono::seconds(1);
+constexpr int kLogEveryTicks = 60;  // an info line a minute; the rest at debug
+
+std::uint64_t wire_bytes(const Channel& channel) {
+  const auto& s = channel.stats();
+  const auto overhead = channel.config().group.address.is_v6() ? kIpv6UdpOverhead : kIpv4UdpOverhead;
+  return s.bytes + s.datagrams * overhead;
+}
+
+}  // namespace
+
+ServerDaemon::ServerDaemon(CommandLine command_line, const ServerConfig& config)
+    : command_line_(std::move(command_line)),
+      signals_(io_, SIGINT, SIGTERM, SIGHUP),
+      status_timer_(io_),
+      watchdog_timer_(io_) {
+  for (const auto& channel_config : config.channels) {
+    auto broadcast = prepare_broadcast(channel_config);
+    for (const auto& line : describe(channel_config, broadcast)) spdlog::info("{}", line);
+    channels_.push_back(std::make_unique<Channel>(io_, channel_config, std::move(broadcast)));
+  }
+}
+
+ServerDaemon::~ServerDaemon() {
+  if (reload_thread_.joinable()) reload_thread_.join();
+}
+
+int ServerDaemon::run() {
+  // Timers wake within a microsecond rather than Linux's default 50 µs slack: pacing at
+  // 200 Mbit/s sends a datagram every 50 µs.
+  prctl(PR_SET_TIMERSLACK, 1000UL, 0, 0, 0);
+  for (auto& channel : channels_) channel->start();
+  last_status_ = std::chrono::steady_clock::now();
+  common::notify_ready();
+  spdlog::info("sending on {} channel{}", channels_.size(), channels_.size() == 1 ? "" : "s");
+  do_signal();
+  do_status();
+  do_watchdog();
+  io_.run();
+  if (reload_thread_.joinable()) reload_thread_.join();
+  std::uint64_t datagrams = 0;
+  for (const auto& channel : channels_) datagrams += channel->stats().datagrams;
+  spdlog::info("stopped after {} datagrams", datagrams);
+  spdlog::default_logger()->flush();
+  return 0;
+}
+
+void ServerDaemon::do_signal() {
+  signals_.async_wait([this](const std::error_code& ec, int signal) {
+    if (ec) return;
+    if (signal == SIGHUP) {
+      start_reload();
+      do_signal();
+      return;
+    }
+    spdlog::info("signal {}: stopping", signal == SIGTERM ? "TERM" : "INT");
+    common::notify_stopping();
+    stopping_ = true;
+    for (auto& channel : channels_) channel->stop();
+    status_timer_.cancel();
+    watchdog_timer_.cancel();
+    signals_.cancel();
+  });
+}
+
+void ServerDaemon::start_reload() {
+  if (reloading_.exchange(true)) {
+    spdlog::warn("SIGHUP: a reload is already running");
+    return;
+  }
+  common::notify_reloading();
+  spdlog::info("SIGHUP: reloading the config and the models");
+  if (reload_thread_.joinable()) reload_thread_.join();
+  // Models are loaded (and meshes prepared) off the io thread, so sending goes on meanwhile.
+  reload_thread_ = std::thread([this] {
+    try {
+      auto config = resolve_config(command_line_);
+      std::vector<Broadcast> broadcasts;
+      for (const auto& channel_config : config.channels) broadcasts.push_back(prepare_broadcast(channel_config));
+      asio::post(io_, [this, config = std::move(config), broadcasts = std::move(broadcasts)]() mutable {
+        apply(std::move(config), std::move(broadcasts));
+      });
+    } catch (const std::exception& e) {
+      std::string what = e.what();
+      asio::post(io_, [this, what] {
+        spdlog::error("reload failed, still sending the old channels: {}", what);
+        reloading_ = false;
+        common::notify_ready();
+      });
+    }
+  });
+}
+
+void ServerDaemon::apply(ServerConfig config, std::vector<Broadcast> broadcasts) {
+  reloading_ = false;
+  if (stopping_) return;
+  try {
+    common::setup_logging(config.log_level, "meshcast-server");
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+  }
+  // Match first, open second, swap last: if a socket fails to open, nothing has changed.
+  std::vector<int> reuse(config.channels.size(), -1);
+  std::vector<bool> taken(channels_.size(), false);
+  for (std::size_t i = 0; i < config.channels.size(); ++i) {
+    for (std::size_t c = 0; c < channels_.size(); ++c) {
+      if (!taken[c] && channels_[c]->same_as(config.channels[i], broadcasts[i])) {
+        taken[c] = true;
+        reuse[i] = static_cast<int>(c);
+        break;
+      }
+    }
+  }
+  std::vector<std::unique_ptr<Channel>> next(config.channels.size());
+  try {
+    for (std::size_t i = 0; i < config.channels.size(); ++i) {
+      if (reuse[i] >= 0) continue;
+      for (const auto& line : describe(config.channels[i], broadcasts[i])) spdlog::info("{}", line);
+      next[i] = std::make_unique<Channel>(io_, config.channels[i], std::move(broadcasts[i]));
+    }
+  } catch (const std::exception& e) {
+    spdlog::error("reload failed, still sending the old channels: {}", e.what());
+    common::notify_ready();
+    return;
+  }
+  for (std::size_t i = 0; i < config.channels.size(); ++i) {
+    if (reuse[i] < 0) continue;
+    next[i] = std::move(channels_[static_cast<std::size_t>(reuse[i])]);
+    spdlog::info("[{}] unchanged, session {:016x} goes on", config.channels[i].name, next[i]->carousel().session_id());
+  }
+  for (auto& channel : channels_) {
+    if (channel) channel->stop();
+  }
+  channels_ = std::move(next);
+  for (auto& channel : channels_) channel->start();  // a no-op for the channels that go on
+  last_wire_bytes_ = 0;
+  for (const auto& channel : channels_) last_wire_bytes_ += wire_bytes(*channel);
+  common::notify_ready();
+  spdlog::info("reloaded: sending on {} channel{}", channels_.size(), channels_.size() == 1 ? "" : "s");
+}
+
+void ServerDaemon::do_status() {
+  status_timer_.expires_after(kStatusInterval);
+  status_timer_.async_wait([this](const std::error_code& ec) {
+    if (ec) return;
+    const auto now = std::chrono::steady_clock::now();
+    const double seconds = std::chrono::duration<double>(now - last_status_).count();
+    std::uint64_t wire = 0;
+    std::uint64_t cycles = 0;
+    std::uint64_t dropped = 0;
+    std::uint64_t errors = 0;
+    for (const auto& channel : channels_) {
+      wire += wire_bytes(*channel);
+      cycles += channel->stats().cycles;
+      dropped += channel->stats().dropped;
+      errors += channel->stats().send_errors;
+    }
+    const double rate = seconds > 0 && wire >= last_wire_bytes_ ? (wire - last_wire_bytes_) * 8.0 / seconds : 0.0;
+    last_wire_bytes_ = wire;
+    last_status_ = now;
+    char status[256];
+    std::snprintf(status, sizeof status, "%zu channel%s, %llu cycles, %s, %llu dropped, %llu send errors",
+                  channels_.size(), channels_.size() == 1 ? "" : "s", static_cast<unsigned long long>(cycles),
+                  common::format_rate(rate).c_str(), static_cast<unsigned long long>(dropped),
+                  static_cast<unsigned long long>(errors));
+    common::notify_status(status);
+    if (++status_ticks_ % kLogEveryTicks == 0) {
+      spdlog::info("{}", status);
+    } else {
+      spdlog::debug("{}", status);
+    }
+    do_status();
+  });
+}
+
+void ServerDaemon::do_watchdog() {
+  const auto interval = common::watchdog_interval();
+  if (!interval) return;
+  common::notify_watchdog();
+  watchdog_timer_.expires_after(*interval / 2);
+  watchdog_timer_.async_wait([this](const std::error_code& ec) {
+    if (!ec) do_watchdog();
+  });
+}
+
+}  // namespace meshcast::server

@@ -1,0 +1,51 @@
+// meshcast-server's process shell: channels on one io_context, signals (TERM/INT stop,
+// HUP reloads config and models), sd_notify readiness, status and watchdog.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include <asio/io_context.hpp>
+#include <asio/signal_set.hpp>
+#include <asio/steady_timer.hpp>
+
+#include "server/channel.hpp"
+#include "server/server_config.hpp"
+
+namespace meshcast::server {
+
+class ServerDaemon {
+ public:
+  // Loads every model and opens every socket; throws ConfigError or std::system_error
+  // (one line each) if any fails, before anything is sent.
+  ServerDaemon(CommandLine command_line, const ServerConfig& config);
+  ~ServerDaemon();
+
+  // Sends until SIGTERM or SIGINT; returns the exit code.
+  int run();
+
+ private:
+  void do_signal();
+  void start_reload();
+  void apply(ServerConfig config, std::vector<Broadcast> broadcasts);
+  void do_status();
+  void do_watchdog();
+
+  CommandLine command_line_;
+  asio::io_context io_;
+  asio::signal_set signals_;
+  asio::steady_timer status_timer_;
+  asio::steady_timer watchdog_timer_;
+  std::vector<std::unique_ptr<Channel>> channels_;
+  std::thread reload_thread_;
+  std::atomic<bool> reloading_{false};
+  bool stopping_ = false;
+  // For the rate over the last status interval.
+  std::uint64_t last_wire_bytes_ = 0;
+  std::chrono::steady_clock::time_point last_status_;
+  int status_ticks_ = 0;
+};
+
+}  // namespace meshcast::server
