@@ -2,6 +2,7 @@
 
 #include <csignal>
 #include <cstdio>
+#include <string>
 
 #include <sys/prctl.h>
 
@@ -31,10 +32,15 @@ ServerDaemon::ServerDaemon(CommandLine command_line, const ServerConfig& config)
       signals_(io_, SIGINT, SIGTERM, SIGHUP),
       status_timer_(io_),
       watchdog_timer_(io_) {
+  // Everything that can fail comes before the first log line, so bad input is one line.
+  std::vector<std::vector<std::string>> descriptions;
   for (const auto& channel_config : config.channels) {
     auto broadcast = prepare_broadcast(channel_config);
-    for (const auto& line : describe(channel_config, broadcast)) spdlog::info("{}", line);
+    descriptions.push_back(describe(channel_config, broadcast));
     channels_.push_back(std::make_unique<Channel>(io_, channel_config, std::move(broadcast)));
+  }
+  for (const auto& lines : descriptions) {
+    for (const auto& line : lines) spdlog::info("{}", line);
   }
 }
 

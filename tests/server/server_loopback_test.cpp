@@ -1,0 +1,362 @@
+// Guards meshcast-server end to end on loopback multicast: the datagrams of two cycles
+// equal the pure schedule (order, sizes, CRCs, session id), the rate holds, two channels
+// from a config file both arrive, SIGHUP reloads, --drop drops, and bad input exits 2.
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "common/multicast.hpp"
+#include "proto/datagram.hpp"
+#include "proto/stream_file.hpp"
+#include "server/carousel.hpp"
+#include "tests/server/synthetic_stream.hpp"
+
+extern char** environ;
+
+namespace {
+
+using namespace meshcast;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+// Groups and ports unique to this process, so parallel test processes do not meet.
+std::string group(int n) { return "239.255." + std::to_string(getpid() % 250) + "." + std::to_string(n); }
+unsigned short port(int n) { return static_cast<unsigned short>(20000 + (getpid() * 7 + n) % 40000); }
+
+class TempDir {
+ public:
+  TempDir() {
+    path_ = fs::temp_directory_path() / ("meshcast-server-test-" + std::to_string(getpid()) + "-" +
+                                         std::to_string(Clock::now().time_since_epoch().count()));
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  fs::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  fs::path path_;
+};
+
+void write_file(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+}
+
+void write_text(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The real daemon from MESHCAST_BIN_DIR, its stderr in a file.
+class Daemon {
+ public:
+  Daemon(std::vector<std::string> args, fs::path log) : log_(std::move(log)) {
+    args.insert(args.begin(), std::string(MESHCAST_BIN_DIR) + "/meshcast-server");
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 2, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) pid_ = -1;
+  }
+  ~Daemon() {
+    if (pid_ > 0 && !exit_code_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  bool started() const { return pid_ > 0; }
+  void signal(int sig) { kill(pid_, sig); }
+  // The exit code, or nullopt if it has not exited within `timeout`.
+  std::optional<int> wait(std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    while (!exit_code_) {
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        break;
+      }
+      if (Clock::now() > deadline) return std::nullopt;
+      std::this_thread::sleep_for(10ms);
+    }
+    return exit_code_;
+  }
+  std::string log() const { return read_text(log_); }
+
+ private:
+  pid_t pid_ = -1;
+  fs::path log_;
+  std::optional<int> exit_code_;
+};
+
+struct Datagram {
+  std::vector<std::uint8_t> bytes;
+  Clock::time_point at;
+};
+
+class Receiver {
+ public:
+  explicit Receiver(const std::string& group_text) {
+    std::string error;
+    auto g = common::parse_group(group_text, &error);
+    EXPECT_TRUE(g) << error;
+    socket_.emplace(common::open_receiver(io_, *g, {"127.0.0.1", 8 << 20}));
+  }
+  std::optional<Datagram> receive(std::chrono::milliseconds timeout) {
+    pollfd p{socket_->native_handle(), POLLIN, 0};
+    if (poll(&p, 1, static_cast<int>(timeout.count())) <= 0) return std::nullopt;
+    Datagram d;
+    d.bytes.resize(65536);
+    const auto n = recv(socket_->native_handle(), d.bytes.data(), d.bytes.size(), 0);
+    if (n < 0) return std::nullopt;
+    d.at = Clock::now();
+    d.bytes.resize(static_cast<std::size_t>(n));
+    return d;
+  }
+  // Datagrams from the next sequence-0 datagram of `session` (any session if 0) on, `count` of them.
+  std::vector<Datagram> capture_from_cycle_start(std::size_t count, std::uint64_t session,
+                                                 std::chrono::seconds timeout = 20s) {
+    std::vector<Datagram> out;
+    const auto deadline = Clock::now() + timeout;
+    while (out.size() < count && Clock::now() < deadline) {
+      auto d = receive(1000ms);
+      if (!d) continue;
+      auto f = proto::unframe(d->bytes);
+      if (out.empty()) {
+        if (!f || f->header.sequence != 0) continue;
+        if (session != 0 && f->header.session_id != session) continue;
+      }
+      out.push_back(std::move(*d));
+    }
+    return out;
+  }
+
+ private:
+  asio::io_context io_;
+  std::optional<asio::ip::udp::socket> socket_;
+};
+
+proto::Stream make_model(const TempDir& dir, const std::string& file, std::uint32_t seed, std::size_t n = 3000) {
+  auto stream = server::testing::synthetic_stream(n, 100, seed, "model" + std::to_string(seed));
+  write_file(dir / file, proto::encode_stream_file(stream));
+  return stream;
+}
+
+// Every datagram equals the schedule's, position by position, from a cycle start on.
+void expect_schedule(const std::vector<Datagram>& got, const server::Carousel& expected) {
+  const auto& cycle = expected.cycle();
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    const auto& want = cycle[i % cycle.size()];
+    auto f = proto::unframe(got[i].bytes);
+    ASSERT_TRUE(f.ok()) << "datagram " << i << ": " << proto::to_string(f.error());
+    EXPECT_EQ(f->header.session_id, expected.session_id()) << i;
+    EXPECT_EQ(f->header.sequence, i % cycle.size()) << i;
+    EXPECT_LE(got[i].bytes.size(), 1200u);
+    ASSERT_EQ(got[i].bytes.size(), want.size()) << "datagram " << i;
+    ASSERT_TRUE(got[i].bytes == want) << "datagram " << i << " differs from the schedule";
+  }
+}
+
+}  // namespace
+
+TEST(ServerLoopbackTest, TwoCyclesMatchTheScheduleAtTheRate) {
+  TempDir dir;
+  const auto stream = make_model(dir, "model.mcs", 1);
+  const std::uint64_t rate = 4'000'000;
+  const server::Carousel expected(proto::packetize(stream, 1200), 3, rate);
+  const auto g = group(1) + ":" + std::to_string(port(1));
+  Receiver receiver(g);
+  Daemon daemon({"--model", (dir / "model.mcs").string(), "--group", g, "--interface", "127.0.0.1", "--rate", "4M",
+                 "--j", "3", "--log-level", "debug"},
+                dir / "server.log");
+  ASSERT_TRUE(daemon.started());
+
+  const auto per_cycle = expected.cycle().size();
+  auto got = receiver.capture_from_cycle_start(2 * per_cycle, expected.session_id());
+  ASSERT_EQ(got.size(), 2 * per_cycle) << daemon.log();
+  expect_schedule(got, expected);
+
+  // The rate over about a second more (the start-up burst is long gone), headers counted.
+  std::uint64_t wire = 0;
+  const auto first = receiver.receive(2000ms);
+  ASSERT_TRUE(first);
+  Clock::time_point last = first->at;
+  while (last - first->at < 1500ms) {
+    auto d = receiver.receive(2000ms);
+    ASSERT_TRUE(d) << "the stream stopped";
+    wire += d->bytes.size() + server::kIpv4UdpOverhead;
+    last = d->at;
+  }
+  const double measured = static_cast<double>(wire) * 8 / std::chrono::duration<double>(last - first->at).count();
+  EXPECT_NEAR(measured / rate, 1.0, 0.05) << "measured " << measured << " bit/s";
+
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
+  const auto log = daemon.log();
+  for (const char* needle : {"n = 3004", "m = 100", "k = 30", "j = 3", "packets per cycle", "base fragments",
+                             "cycle time", "segment time", "tune-in wait", "redundancy (j-1)/k = 6.67%",
+                             "extra bytes per cycle"}) {
+    EXPECT_NE(log.find(needle), std::string::npos) << needle << " missing from the start-up log:\n" << log;
+  }
+}
+
+TEST(ServerLoopbackTest, ConfigWithTwoChannelsOnTwoGroups) {
+  TempDir dir;
+  const auto a = make_model(dir, "a.mcs", 2, 2000);
+  const auto b = make_model(dir, "b.mcs", 3, 1500);
+  const server::Carousel expected_a(proto::packetize(a, 1200), 2, 3'000'000);
+  const server::Carousel expected_b(proto::packetize(b, 800), 1, 2'000'000);
+  ASSERT_NE(expected_a.session_id(), expected_b.session_id());
+  // Two groups on one port: each receiver must see only its own group.
+  const auto ga = group(2) + ":" + std::to_string(port(2));
+  const auto gb = group(3) + ":" + std::to_string(port(2));
+  write_text(dir / "server.conf", "# two channels\ninterface = 127.0.0.1\nlog-level = \"debug\"\n\n"
+                                  "[alpha]\nmodel = \"" + (dir / "a.mcs").string() + "\"\ngroup = \"" + ga +
+                                      "\"\nrate = \"3M\"\nj = 2\n\n"
+                                      "[beta]\nmodel = \"" + (dir / "b.mcs").string() + "\"\ngroup = \"" + gb +
+                                      "\"\nrate = 2M\npacket_size = 800\n");
+  Receiver ra(ga);
+  Receiver rb(gb);
+  Daemon daemon({"--config", (dir / "server.conf").string()}, dir / "server.log");
+  ASSERT_TRUE(daemon.started());
+  auto got_a = ra.capture_from_cycle_start(expected_a.cycle().size(), 0);
+  auto got_b = rb.capture_from_cycle_start(expected_b.cycle().size(), 0);
+  ASSERT_EQ(got_a.size(), expected_a.cycle().size()) << daemon.log();
+  ASSERT_EQ(got_b.size(), expected_b.cycle().size()) << daemon.log();
+  expect_schedule(got_a, expected_a);
+  expect_schedule(got_b, expected_b);
+  daemon.signal(SIGINT);
+  EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
+}
+
+TEST(ServerLoopbackTest, SighupReloadsAndAChangedModelGetsANewSession) {
+  TempDir dir;
+  const auto first = make_model(dir, "m.mcs", 4, 1000);
+  const server::Carousel expected_first(proto::packetize(first, 1200), 1, 2'000'000);
+  const auto g = group(4) + ":" + std::to_string(port(4));
+  write_text(dir / "server.conf", "[only]\nmodel = \"" + (dir / "m.mcs").string() + "\"\ngroup = \"" + g +
+                                      "\"\ninterface = 127.0.0.1\nrate = 2M\n");
+  Receiver receiver(g);
+  Daemon daemon({"--config", (dir / "server.conf").string()}, dir / "server.log");
+  ASSERT_TRUE(daemon.started());
+  auto got = receiver.capture_from_cycle_start(expected_first.cycle().size(), 0);
+  ASSERT_EQ(got.size(), expected_first.cycle().size()) << daemon.log();
+  expect_schedule(got, expected_first);
+
+  // The same model again: the session goes on.
+  daemon.signal(SIGHUP);
+  const auto unchanged_deadline = Clock::now() + 20s;
+  while (daemon.log().find("unchanged") == std::string::npos && Clock::now() < unchanged_deadline) {
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_NE(daemon.log().find("unchanged"), std::string::npos) << daemon.log();
+
+  const auto second = make_model(dir, "m.mcs", 5, 1000);
+  const server::Carousel expected_second(proto::packetize(second, 1200), 1, 2'000'000);
+  ASSERT_NE(expected_second.session_id(), expected_first.session_id());
+  daemon.signal(SIGHUP);
+  got = receiver.capture_from_cycle_start(expected_second.cycle().size(), expected_second.session_id());
+  ASSERT_EQ(got.size(), expected_second.cycle().size()) << daemon.log();
+  expect_schedule(got, expected_second);
+
+  // A broken config on reload: the old channel goes on.
+  write_text(dir / "server.conf", "[only]\nmodel = \"/nonexistent.mcs\"\ngroup = \"" + g + "\"\n");
+  daemon.signal(SIGHUP);
+  std::this_thread::sleep_for(300ms);
+  got = receiver.capture_from_cycle_start(expected_second.cycle().size(), expected_second.session_id());
+  ASSERT_EQ(got.size(), expected_second.cycle().size()) << daemon.log();
+  EXPECT_NE(daemon.log().find("reload failed"), std::string::npos) << daemon.log();
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
+}
+
+TEST(ServerLoopbackTest, DropLosesASeededFraction) {
+  TempDir dir;
+  const auto stream = make_model(dir, "model.mcs", 6, 6000);
+  const server::Carousel expected(proto::packetize(stream, 1200), 1, 8'000'000);
+  const auto g = group(5) + ":" + std::to_string(port(5));
+  Receiver receiver(g);
+  Daemon daemon({"--model", (dir / "model.mcs").string(), "--group", g, "--interface", "127.0.0.1", "--rate", "8M",
+                 "--drop", "0.3", "--seed", "9"},
+                dir / "server.log");
+  ASSERT_TRUE(daemon.started());
+  // Count what arrives against the sequence numbers that went by, over about 600 datagrams.
+  std::size_t received = 0;
+  std::uint64_t positions = 0;
+  std::optional<std::uint32_t> previous;
+  const auto per_cycle = expected.cycle().size();
+  const auto deadline = Clock::now() + 30s;
+  while (positions < 600 && Clock::now() < deadline) {
+    auto d = receiver.receive(1000ms);
+    if (!d) continue;
+    auto f = proto::unframe(d->bytes);
+    ASSERT_TRUE(f.ok());
+    EXPECT_EQ(f->header.session_id, expected.session_id());
+    if (previous) {
+      positions += (f->header.sequence + per_cycle - *previous) % per_cycle;
+      ++received;
+    }
+    previous = f->header.sequence;
+  }
+  ASSERT_GE(positions, 600u) << daemon.log();
+  const double kept = static_cast<double>(received) / static_cast<double>(positions);
+  EXPECT_NEAR(kept, 0.7, 0.07);
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
+}
+
+TEST(ServerLoopbackTest, BadInputIsOneLineAndExitTwo) {
+  TempDir dir;
+  make_model(dir, "ok.mcs", 7, 100);
+  write_file(dir / "bad.mcs", {1, 2, 3, 4, 5});
+  write_text(dir / "bad.conf", "[a]\nmodel = \"" + (dir / "ok.mcs").string() + "\"\ngroup = \"239.255.1.1:5000\"\nrat = 5M\n");
+  const std::string ok = (dir / "ok.mcs").string();
+  const std::map<std::string, std::vector<std::string>> cases{
+      {"not multicast", {"--model", ok, "--group", "10.1.2.3:5000"}},
+      {"no port", {"--model", ok, "--group", "239.255.1.1"}},
+      {"unreadable model", {"--model", (dir / "missing.mcs").string(), "--group", "239.255.1.1:5000"}},
+      {"corrupt model", {"--model", (dir / "bad.mcs").string(), "--group", "239.255.1.1:5000"}},
+      {"rate 0", {"--model", ok, "--group", "239.255.1.1:5000", "--rate", "0"}},
+      {"bad rate", {"--model", ok, "--group", "239.255.1.1:5000", "--rate", "fast"}},
+      {"small packets", {"--model", ok, "--group", "239.255.1.1:5000", "--packet-size", "511"}},
+      {"unknown option", {"--model", ok, "--group", "239.255.1.1:5000", "--colour", "red"}},
+      {"j and latency", {"--model", ok, "--group", "239.255.1.1:5000", "--j", "2", "--latency", "1s"}},
+      {"bad interface", {"--model", ok, "--group", "239.255.1.1:5000", "--interface", "no-such-if0"}},
+      {"unknown config key", {"--config", (dir / "bad.conf").string()}},
+      {"missing config", {"--config", (dir / "none.conf").string()}},
+  };
+  for (const auto& [what, args] : cases) {
+    Daemon daemon(args, dir / "err.log");
+    ASSERT_TRUE(daemon.started());
+    EXPECT_EQ(daemon.wait(20s), 2) << what << ": " << daemon.log();
+    const auto err = daemon.log();
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << what << ": " << err;
+    EXPECT_EQ(err.rfind("meshcast-server: ", 0), 0u) << what << ": " << err;
+  }
+}
