@@ -29,7 +29,36 @@ std::string numbered_name(const std::string& model, std::uint64_t sequence, geom
   return model + "-" + number + "." + geometry::extension(format);
 }
 
+// The mesh into `temporary`, synced; nothing is left behind on failure.
+bool write_temporary(const geometry::Mesh& mesh, const std::string& temporary, geometry::MeshFormat format,
+                     std::string* error) {
+  bool ok;
+  if (has_deleted(mesh)) {
+    geometry::Mesh copy = mesh;  // write_mesh needs a mesh without deleted elements
+    copy.garbage_collection();
+    ok = geometry::write_mesh(copy, temporary, format, error);
+  } else {
+    ok = geometry::write_mesh(mesh, temporary, format, error);
+  }
+  if (!ok || !sync_path(temporary, error)) {
+    ::unlink(temporary.c_str());
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
+
+bool write_mesh_atomically(const geometry::Mesh& mesh, const std::string& path, geometry::MeshFormat format,
+                           std::string* error) {
+  const std::string temporary = temporary_path(path);
+  if (!write_temporary(mesh, temporary, format, error)) return false;
+  if (!publish(temporary, path, error)) {
+    ::unlink(temporary.c_str());
+    return false;
+  }
+  return true;
+}
 
 std::string safe_model_name(std::string_view name) {
   std::string out;
@@ -87,18 +116,7 @@ std::optional<std::string> SnapshotWriter::write(const geometry::Mesh& mesh, std
   const std::string latest = latest_path(model);
   const std::string temporary = temporary_path(path);
 
-  bool ok;
-  if (has_deleted(mesh)) {
-    geometry::Mesh copy = mesh;  // write_mesh needs a mesh without deleted elements
-    copy.garbage_collection();
-    ok = geometry::write_mesh(copy, temporary, format_, error);
-  } else {
-    ok = geometry::write_mesh(mesh, temporary, format_, error);
-  }
-  if (!ok || !sync_path(temporary, error)) {
-    ::unlink(temporary.c_str());
-    return std::nullopt;
-  }
+  if (!write_temporary(mesh, temporary, format_, error)) return std::nullopt;
   // One file, two names: the numbered one and, through a hard link renamed into
   // place, the stable latest one; readers of either see a complete file.
   const std::string latest_temporary = temporary_path(latest);

@@ -17,6 +17,10 @@ namespace meshcast::client {
 // else '_', no leading dot, at most 64 characters, "model" if nothing is left.
 std::string safe_model_name(std::string_view name);
 
+// `mesh` (deleted elements allowed) into `path` through a synced temporary file and a rename.
+bool write_mesh_atomically(const geometry::Mesh& mesh, const std::string& path, geometry::MeshFormat format,
+                           std::string* error);
+
 // Numbers snapshots per model, continuing after the highest already in the directory,
 // so that a restarted client never overwrites an earlier run's snapshots.
 class SnapshotWriter {

@@ -1,0 +1,243 @@
+// meshcast-sim: the broadcast offline. The same packetizer, carousel, session and rebuild
+// engine as the daemons, with seeded loss instead of a network; prints one JSON object.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <random>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "client/loss_model.hpp"
+#include "client/rebuilder.hpp"
+#include "client/session.hpp"
+#include "client/snapshot_writer.hpp"
+#include "common/cli_units.hpp"
+#include "common/logging.hpp"
+#include "common/mesh_io.hpp"
+#include "common/surface_distance.hpp"
+#include "proto/datagram.hpp"
+#include "proto/packetizer.hpp"
+#include "proto/stream_file.hpp"
+#include "server/carousel.hpp"
+#include "server/decompose/decomposer.hpp"
+
+namespace {
+
+using namespace meshcast;
+
+struct Options {
+  std::string input;
+  double loss = 0;
+  double burst = 0;
+  std::uint64_t seed = 1;
+  std::uint32_t j = 1;
+  double tune_in = 0;
+  std::uint32_t cycles = 1;
+  std::string order = "stream";
+  std::string out;
+  std::string reference;
+  std::size_t packet_size = proto::kDefaultPacketSize;
+  std::string rate = "10M";
+  std::size_t base_faces = 1000;
+  int quant_bits = proto::kDefaultQuantBits;
+  std::string log_level = "warn";
+};
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+proto::Stream load_stream(const Options& o) {
+  const std::filesystem::path path(o.input);
+  std::string extension = path.extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (extension == ".mcs") {
+    std::ifstream in(o.input, std::ios::binary);
+    if (!in) throw UsageError("cannot read " + o.input);
+    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    auto stream = proto::decode_stream_file(bytes);
+    if (!stream) throw UsageError(o.input + ": not a valid stream file (" + std::string(proto::to_string(stream.error())) + ")");
+    return std::move(stream).value();
+  }
+  auto load = geometry::read_mesh(o.input);
+  if (!load.ok()) throw UsageError(load.error);
+  server::DecomposeOptions options;
+  options.base_faces = o.base_faces;
+  options.quant_bits = o.quant_bits;
+  options.model_name = path.stem().string();
+  return server::decompose(load.mesh, options).stream;
+}
+
+int run(const Options& o) {
+  auto stream = load_stream(o);
+  if (o.order == "random") {
+    // A random permutation of all vertices, before the packetizer sees them.
+    std::mt19937_64 rng(o.seed ^ 0x5eed0fde2ull);
+    std::shuffle(stream.vertices.begin(), stream.vertices.end(), rng);
+  }
+  const auto rate = common::parse_rate(o.rate);
+  const auto packets = proto::packetize(stream, o.packet_size);
+  const server::Carousel carousel(packets, o.j, *rate);
+  const auto& cycle = carousel.cycle();
+  const std::size_t n = cycle.size();
+
+  client::LossModel loss = o.burst > 0 ? client::LossModel::bursts(o.loss, o.burst, o.seed)
+                                       : client::LossModel::independent(o.loss, o.seed);
+  client::Session session;
+  client::Rebuilder rebuilder;
+  const std::size_t start = std::min(n - 1, static_cast<std::size_t>(std::floor(o.tune_in * static_cast<double>(n))));
+  const std::uint64_t offered = std::uint64_t{o.cycles} * n;
+  std::uint64_t sent = 0, received = 0;
+  std::optional<std::uint64_t> sent_to_base, sent_to_complete;
+  while (sent < offered && session.state() != client::SessionState::complete) {
+    const auto& datagram = cycle[(start + sent) % n];
+    ++sent;
+    if (loss.lose()) continue;
+    ++received;
+    auto event = session.push(datagram);
+    const auto applied = rebuilder.apply(std::move(event), session.announce());
+    if (applied.base_ready) sent_to_base = sent;
+    if (applied.complete) sent_to_complete = sent;
+  }
+
+  const auto* engine = rebuilder.engine();
+  const auto inserted = engine ? engine->stats().inserted : 0;
+  const double seconds = rebuilder.insert_seconds();
+  nlohmann::json j;
+  j["packets_sent"] = sent;
+  j["packets_received"] = received;
+  j["vertices_received"] = session.vertices_received();
+  j["vertices_inserted"] = inserted;
+  j["insert_seconds"] = seconds;
+  j["vertices_per_second"] = seconds > 0 ? static_cast<double>(inserted) / seconds : 0.0;
+  j["model"] = stream.model_name;
+  j["base_vertices"] = stream.base.positions.size();
+  j["stream_vertices"] = stream.vertices.size();
+  j["j"] = carousel.announce().j;
+  j["packets_per_cycle"] = n;
+  j["cycle_seconds"] = static_cast<double>(carousel.announce().cycle_us) * 1e-6;
+  j["state"] = std::string(client::to_string(session.state()));
+  j["cycles_to_base"] = sent_to_base ? nlohmann::json(static_cast<double>(*sent_to_base) / static_cast<double>(n))
+                                     : nlohmann::json(nullptr);
+  j["cycles_to_complete"] = sent_to_complete
+                                ? nlohmann::json(static_cast<double>(*sent_to_complete) / static_cast<double>(n))
+                                : nlohmann::json(nullptr);
+  const auto& k = session.counters();
+  j["packets_duplicate"] = k.packets_duplicate;
+  j["packets_invalid"] = k.packets_invalid;
+  j["packets_lost_estimate"] = k.packets_lost_estimate;
+  if (engine) {
+    const auto& s = engine->stats();
+    j["mesh_vertices"] = engine->mesh().n_vertices();
+    j["mesh_faces"] = engine->mesh().n_faces();
+    j["flips"] = s.flips;
+    j["coincident"] = s.coincident;
+    j["rejected"] = s.rejected;
+    j["outside_box"] = s.outside_box;
+    j["memory_bytes"] = engine->memory_bytes();
+  }
+
+  if (!o.out.empty()) {
+    if (!engine) throw std::runtime_error("no base mesh was received; nothing to write to " + o.out);
+    const auto format = geometry::parse_mesh_format(std::filesystem::path(o.out).extension().string());
+    std::string error;
+    if (!client::write_mesh_atomically(engine->mesh(), o.out, *format, &error)) throw std::runtime_error(error);
+  }
+  if (!o.reference.empty()) {
+    auto reference = geometry::read_mesh(o.reference);
+    if (!reference.ok()) throw UsageError(reference.error);
+    if (engine) {
+      const auto d = geometry::surface_distance(engine->mesh(), reference.mesh);
+      j["hausdorff"] = d.hausdorff;
+      j["rms"] = d.rms;
+    } else {
+      j["hausdorff"] = nullptr;
+      j["rms"] = nullptr;
+    }
+  }
+  std::cout << j.dump() << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"meshcast-sim: replays the broadcast offline (packetizer, carousel, session, rebuild engine) "
+               "with seeded packet loss; prints one JSON object",
+               "meshcast-sim"};
+  app.get_formatter()->column_width(34);
+  app.add_option("input", o.input, "stream file (.mcs) or mesh (.off .obj .ply .stl, prepared in memory)")
+      ->required()
+      ->type_name("STREAM.mcs|MESH");
+  app.add_option("--loss", o.loss, "fraction of datagrams lost, 0..1 (default 0)")->check(CLI::Range(0.0, 1.0))->type_name("P");
+  app.add_option("--burst", o.burst, "lose in Gilbert-Elliott bursts of this mean length (default: independent)")
+      ->check(CLI::Range(1.0, 1e9))
+      ->type_name("L");
+  app.add_option("--seed", o.seed, "seed of the loss pattern and of --order random (default 1)")->type_name("S");
+  app.add_option("--j", o.j, "base-mesh repetitions per cycle (default 1)")->check(CLI::Range(1u, 1u << 20))->type_name("J");
+  app.add_option("--tune-in", o.tune_in, "start listening at this fraction of the cycle, 0..1 (default 0)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->type_name("FRACTION");
+  app.add_option("--cycles", o.cycles, "listen for at most this many cycles (default 1)")
+      ->check(CLI::Range(1u, 1u << 20))
+      ->type_name("N");
+  app.add_option("--order", o.order, "vertex order: stream, or random (a seeded permutation)")
+      ->check(CLI::IsMember({"stream", "random"}))
+      ->type_name("stream|random");
+  app.add_option("--out", o.out, "write the rebuilt mesh here (.ply .obj .off .stl)")
+      ->check([](const std::string& path) -> std::string {
+        return geometry::parse_mesh_format(std::filesystem::path(path).extension().string())
+                   ? std::string{}
+                   : "the output must end in .ply, .obj, .off or .stl: " + path;
+      })
+      ->type_name("FILE");
+  app.add_option("--reference", o.reference, "report Hausdorff and RMS distance to this mesh (relative to its diagonal)")
+      ->type_name("MESH");
+  app.add_option("--packet-size", o.packet_size, "largest datagram (default 1200)")
+      ->check(CLI::Range(proto::kMinPacketSize, proto::kMaxPacketSize))
+      ->type_name("BYTES");
+  app.add_option("--rate", o.rate, "bit rate for the reported cycle time (default 10M)")
+      ->check(common::rate_validator())
+      ->type_name("RATE");
+  app.add_option("--base-faces", o.base_faces, "base-mesh size for mesh input (default 1000)")
+      ->check(CLI::Range(std::size_t{4}, std::size_t{1} << 21))
+      ->type_name("N");
+  app.add_option("--quant-bits", o.quant_bits, "quantization for mesh input, 8..24 (default 16)")
+      ->check(CLI::Range(proto::kMinQuantBits, proto::kMaxQuantBits))
+      ->type_name("B");
+  app.add_option("--log-level", o.log_level, "trace|debug|info|warn|error|off (default warn)")
+      ->check([](const std::string& level) {
+        return common::is_log_level(level) ? std::string{} : "unknown log level: " + level;
+      })
+      ->type_name("LEVEL");
+  app.set_config("--config", "", "read options from this file (TOML or INI)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "meshcast-sim: %s\n", e.what());
+    return 2;
+  }
+  try {
+    common::setup_logging(o.log_level, "meshcast-sim");
+    return run(o);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "meshcast-sim: %s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "meshcast-sim: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "meshcast-sim: fatal: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,49 @@
+#include "client/rebuilder.hpp"
+
+#include "common/base_mesh.hpp"
+
+namespace meshcast::client {
+
+Rebuilder::Rebuilder(std::optional<RegionOfInterest> roi) : roi_(roi) {}
+
+void Rebuilder::reset() {
+  engine_.reset();
+  quantizer_.reset();
+  model_name_.clear();
+  vertices_applied_ = 0;
+  complete_ = false;
+  insert_time_ = {};
+  rejected_base_faces_ = 0;
+}
+
+Applied Rebuilder::apply(Event&& event, const proto::Announce* announce) {
+  Applied applied;
+  if (event.session_changed) reset();
+  if (event.base && announce) {
+    reset();
+    quantizer_.emplace(announce->box, announce->quant_bits);
+    model_name_ = announce->model_name;
+    auto base = geometry::to_mesh(*event.base, *quantizer_, &rejected_base_faces_);
+    const std::size_t expected = std::size_t{announce->base_vertices} + announce->stream_vertices;
+    engine_ = std::make_unique<RebuildEngine>(std::move(base), announce->box, announce->flip, expected, roi_);
+    applied.base_ready = true;
+  }
+  if (engine_) {
+    for (const auto& packet : event.vertices) {
+      points_.clear();
+      for (const auto& v : packet.vertices) {
+        const auto p = quantizer_->dequantize(v.position);
+        points_.push_back({geometry::Point(p[0], p[1], p[2]), v.feature});
+      }
+      const auto start = std::chrono::steady_clock::now();
+      engine_->insert_batch(points_);
+      insert_time_ += std::chrono::steady_clock::now() - start;
+      applied.vertices += points_.size();
+    }
+    vertices_applied_ += applied.vertices;
+    if (event.complete) complete_ = applied.complete = true;
+  }
+  return applied;
+}
+
+}  // namespace meshcast::client

@@ -1,0 +1,60 @@
+// Feeds the session's events to a rebuild engine: builds it from the base mesh,
+// dequantizes and inserts vertex packets. Shared by meshcast-client and meshcast-sim.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "client/rebuild_engine.hpp"
+#include "client/region_of_interest.hpp"
+#include "client/session.hpp"
+#include "proto/announce.hpp"
+#include "proto/quantizer.hpp"
+
+namespace meshcast::client {
+
+// What one event changed.
+struct Applied {
+  bool base_ready = false;
+  bool complete = false;
+  std::size_t vertices = 0;  // stream vertices handed to the engine
+};
+
+// Owns the engine of the current session. The shell writes the old model's final
+// snapshot before applying an event whose session_changed is set; apply() then starts over.
+class Rebuilder {
+ public:
+  explicit Rebuilder(std::optional<RegionOfInterest> roi = std::nullopt);
+
+  // `announce` is the session's (Session::announce()) when the event carries a base or vertices.
+  Applied apply(Event&& event, const proto::Announce* announce);
+
+  bool has_mesh() const { return engine_ != nullptr; }
+  const geometry::Mesh& mesh() const { return engine_->mesh(); }
+  const RebuildEngine* engine() const { return engine_.get(); }
+  const std::string& model_name() const { return model_name_; }
+  std::uint64_t vertices_applied() const { return vertices_applied_; }  // of this session
+  bool complete() const { return complete_; }
+  // Time spent in the engine's insert_batch (this session), the figure meshcast-sim reports.
+  double insert_seconds() const { return std::chrono::duration<double>(insert_time_).count(); }
+  std::size_t rejected_base_faces() const { return rejected_base_faces_; }
+
+ private:
+  void reset();
+
+  std::optional<RegionOfInterest> roi_;
+  std::unique_ptr<RebuildEngine> engine_;
+  std::optional<proto::Quantizer> quantizer_;
+  std::string model_name_;
+  std::uint64_t vertices_applied_ = 0;
+  bool complete_ = false;
+  std::chrono::steady_clock::duration insert_time_{};
+  std::size_t rejected_base_faces_ = 0;
+  std::vector<StreamPoint> points_;  // reused per packet
+};
+
+}  // namespace meshcast::client

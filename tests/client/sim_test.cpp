@@ -1,0 +1,170 @@
+// Guards meshcast-sim end to end: the offline broadcast completes, loses what it is told to, and reports honestly.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "client/loss_model.hpp"
+#include "common/mesh_io.hpp"
+#include "proto/stream_file.hpp"
+#include "server/decompose/decomposer.hpp"
+
+namespace meshcast::client {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kSim = std::string(MESHCAST_BIN_DIR) + "/meshcast-sim";
+const std::string kFandisk = std::string(MESHCAST_TEST_DATA) + "/fandisk.off";
+
+struct Run {
+  int exit_code = -1;
+  std::string out;
+  nlohmann::json json;
+};
+
+Run sim(const std::string& arguments) {
+  Run run;
+  const std::string command = kSim + " " + arguments + " 2>/dev/null";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (!pipe) return run;
+  char buffer[4096];
+  std::size_t n;
+  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) run.out.append(buffer, n);
+  const int status = ::pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (run.exit_code == 0) run.json = nlohmann::json::parse(run.out, nullptr, false);
+  return run;
+}
+
+class SimTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(fs::exists(kSim)) << kSim << " is missing: build the meshcast-sim target first";
+    ASSERT_TRUE(fs::exists(kFandisk)) << kFandisk;
+  }
+};
+
+TEST_F(SimTest, LosslessBroadcastCompletesInOneCycleWithLowError) {
+  const auto r = sim(kFandisk + " --reference " + kFandisk);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto& j = r.json;
+  for (const char* field : {"packets_sent", "packets_received", "vertices_received", "vertices_inserted",
+                            "insert_seconds", "vertices_per_second", "hausdorff", "rms"})
+    EXPECT_TRUE(j.contains(field)) << field;
+  EXPECT_EQ(j["state"], "complete");
+  EXPECT_EQ(j["packets_sent"], j["packets_per_cycle"]);
+  EXPECT_EQ(j["packets_received"], j["packets_sent"]);
+  EXPECT_EQ(j["vertices_received"], j["stream_vertices"]);
+  EXPECT_GT(j["vertices_inserted"].get<double>(), 0.95 * j["stream_vertices"].get<double>());
+  EXPECT_LT(j["hausdorff"].get<double>(), 0.01);
+  EXPECT_LT(j["rms"].get<double>(), 0.001);
+  EXPECT_EQ(j["packets_lost_estimate"], 0);
+}
+
+TEST_F(SimTest, LossyBroadcastCompletesAfterExtraCyclesAndLosesAboutP) {
+  const auto r = sim(kFandisk + " --loss 0.3 --seed 3 --cycles 30");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto& j = r.json;
+  EXPECT_EQ(j["state"], "complete");
+  EXPECT_EQ(j["vertices_received"], j["stream_vertices"]);
+  EXPECT_GT(j["cycles_to_complete"].get<double>(), 1.0);
+  const double kept = j["packets_received"].get<double>() / j["packets_sent"].get<double>();
+  EXPECT_NEAR(kept, 0.7, 0.12);
+  EXPECT_GT(j["packets_duplicate"].get<int>(), 0);
+}
+
+TEST_F(SimTest, SameSeedSameResult) {
+  const auto a = sim(kFandisk + " --loss 0.5 --burst 4 --seed 9 --j 3 --tune-in 0.4 --cycles 2");
+  const auto b = sim(kFandisk + " --loss 0.5 --burst 4 --seed 9 --j 3 --tune-in 0.4 --cycles 2");
+  const auto c = sim(kFandisk + " --loss 0.5 --burst 4 --seed 10 --j 3 --tune-in 0.4 --cycles 2");
+  ASSERT_EQ(a.exit_code, 0);
+  ASSERT_EQ(b.exit_code, 0);
+  ASSERT_EQ(c.exit_code, 0);
+  for (const char* field : {"packets_sent", "packets_received", "vertices_received", "vertices_inserted"})
+    EXPECT_EQ(a.json[field], b.json[field]) << field;
+  EXPECT_NE(a.json["packets_received"], c.json["packets_received"]);
+}
+
+TEST_F(SimTest, TuneInWaitsAtMostOneSegmentForTheBase) {
+  const auto r = sim(kFandisk + " --j 4 --tune-in 0.55 --cycles 2");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto& j = r.json;
+  EXPECT_EQ(j["j"], 4);
+  EXPECT_EQ(j["state"], "complete");
+  // Tuned in mid-cycle, the next B is at most one segment (1/j of the cycle) away.
+  EXPECT_LE(j["cycles_to_base"].get<double>(), 1.0 / 4 + 0.1);
+  // And one cycle from there holds every chunk: no second cycle is needed.
+  EXPECT_LE(j["cycles_to_complete"].get<double>(), 1.0);
+}
+
+TEST_F(SimTest, StreamFileInputAndMeshOutput) {
+  const fs::path dir = fs::temp_directory_path() / ("meshcast-sim-test-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto load = geometry::read_mesh(kFandisk);
+  ASSERT_TRUE(load.ok());
+  server::DecomposeOptions options;
+  options.model_name = "fandisk";
+  const auto stream = server::decompose(load.mesh, options).stream;
+  const auto bytes = proto::encode_stream_file(stream);
+  const std::string mcs = (dir / "fandisk.mcs").string();
+  std::ofstream(mcs, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  const std::string out = (dir / "rebuilt.ply").string();
+  const auto r = sim(mcs + " --order random --seed 4 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(r.json["state"], "complete");
+  EXPECT_EQ(r.json["stream_vertices"], stream.vertices.size());
+  auto rebuilt = geometry::read_mesh(out);
+  ASSERT_TRUE(rebuilt.ok()) << rebuilt.error;
+  EXPECT_EQ(rebuilt.mesh.n_vertices(), r.json["mesh_vertices"].get<std::size_t>());
+  fs::remove_all(dir);
+}
+
+TEST_F(SimTest, BadUsageExitsTwo) {
+  EXPECT_EQ(sim("").exit_code, 2);
+  EXPECT_EQ(sim(kFandisk + " --loss 1.5").exit_code, 2);
+  EXPECT_EQ(sim(kFandisk + " --order sideways").exit_code, 2);
+  EXPECT_EQ(sim(kFandisk + " --out x.txt").exit_code, 2);
+  EXPECT_EQ(sim("/nonexistent/model.off").exit_code, 2);
+  EXPECT_EQ(sim("--help").exit_code, 0);
+}
+
+TEST(LossModelTest, IndependentLossHitsItsRate) {
+  auto loss = LossModel::independent(0.3, 1);
+  int lost = 0;
+  for (int i = 0; i < 100000; ++i) lost += loss.lose();
+  EXPECT_NEAR(lost / 100000.0, 0.3, 0.01);
+  auto none = LossModel::independent(0, 1);
+  for (int i = 0; i < 1000; ++i) EXPECT_FALSE(none.lose());
+}
+
+TEST(LossModelTest, BurstsHaveTheirMeanLengthAndRate) {
+  for (double p : {0.1, 0.5}) {
+    auto loss = LossModel::bursts(p, 8, 2);
+    int lost = 0, bursts = 0;
+    bool previous = false;
+    for (int i = 0; i < 400000; ++i) {
+      const bool l = loss.lose();
+      lost += l;
+      if (l && !previous) ++bursts;
+      previous = l;
+    }
+    EXPECT_NEAR(lost / 400000.0, p, 0.02) << p;
+    EXPECT_NEAR(static_cast<double>(lost) / bursts, 8.0, 0.6) << p;
+  }
+  // Beyond L/(L+1) the bursts must grow to reach the rate.
+  auto heavy = LossModel::bursts(0.95, 4, 3);
+  int lost = 0;
+  for (int i = 0; i < 100000; ++i) lost += heavy.lose();
+  EXPECT_NEAR(lost / 100000.0, 0.95, 0.01);
+  EXPECT_THROW(LossModel::bursts(0.5, 0.5, 1), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace meshcast::client
