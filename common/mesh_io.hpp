@@ -1,0 +1,40 @@
+// Mesh files in and out: OFF, OBJ, PLY and STL through OpenMesh IO.
+// Reading validates (truncation, bad indices, NaN, non-manifold faces) and cleans up; writing is plain.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "common/mesh.hpp"
+
+namespace meshcast::geometry {
+
+// A triangulated, validated mesh, or one line that names what is wrong with the file.
+// Isolated vertices and zero-area triangles are dropped and counted, not errors.
+struct MeshLoad {
+  Mesh mesh;
+  std::size_t dropped_isolated = 0;
+  std::size_t dropped_degenerate = 0;
+  std::string error;
+  bool ok() const { return error.empty(); }
+};
+
+// The format comes from the file extension (.off .obj .ply .stl, any case). Polygons are
+// fan-triangulated. The result has face normals and no deleted elements.
+MeshLoad read_mesh(const std::string& path);
+
+enum class MeshFormat { ply, obj, off, stl };
+
+// "ply", "obj", "off", "stl" (any case, an optional leading dot); nullopt otherwise.
+std::optional<MeshFormat> parse_mesh_format(std::string_view name);
+// The file extension without the dot: "ply", "obj", "off", "stl".
+const char* extension(MeshFormat format);
+
+// PLY and STL binary, OBJ and OFF ascii. The format is given, not taken from `path`, so
+// callers can write to a temporary name and rename it into place (this function does not).
+// `mesh` must have no deleted elements (garbage-collect first). On failure, `error` names why.
+bool write_mesh(const Mesh& mesh, const std::string& path, MeshFormat format, std::string* error);
+
+}  // namespace meshcast::geometry

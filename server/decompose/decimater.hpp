@@ -1,0 +1,156 @@
+// OpenMesh's DecimaterT loop with one change: binary modules are asked again when a collapse
+// leaves the heap, because the reinsertion rule looks beyond the one-ring and can go stale.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <vector>
+
+#include <OpenMesh/Tools/Decimater/BaseDecimaterT.hh>
+#include <OpenMesh/Tools/Utils/HeapT.hh>
+
+namespace meshcast::server {
+
+// DecimaterT only re-evaluates a vertex when its one-ring changes, and at pop time checks only
+// topology. The §3.4 nearest-triangle rule depends on faces anywhere near the removed point, so
+// a collapse that was legal when heaped may not be when popped: this loop re-asks all modules
+// then, and re-heaps the vertex if the answer changed. It also orders a vertex's candidate
+// collapses by the priority module first and stops at the first legal one, so the costly binary
+// modules run about once per heap update instead of once per outgoing halfedge. Same result as
+// DecimaterT otherwise: the best legal target per vertex, the lowest priority first.
+template <class MeshT>
+class RecheckingDecimaterT : public OpenMesh::Decimater::BaseDecimaterT<MeshT> {
+ public:
+  using Base = OpenMesh::Decimater::BaseDecimaterT<MeshT>;
+  using CollapseInfo = typename Base::CollapseInfo;
+  using Module = OpenMesh::Decimater::ModBaseT<MeshT>;
+  using VertexHandle = typename MeshT::VertexHandle;
+  using HalfedgeHandle = typename MeshT::HalfedgeHandle;
+
+  struct Removal {
+    VertexHandle removed;  // v0, gone
+    VertexHandle kept;     // v1, which it collapsed into
+  };
+
+  explicit RecheckingDecimaterT(MeshT& mesh) : Base(mesh), mesh_(mesh) {}
+
+  // The module that gives the priority (the decimater's non-binary one), to pre-sort targets.
+  void set_priority_module(Module* module) { priority_module_ = module; }
+
+  // Collapses until at most `n_faces` faces are left or no legal collapse remains.
+  std::size_t decimate_to_faces(std::size_t n_faces);
+
+  const std::vector<Removal>& removals() const { return removals_; }
+  bool stopped_early() const { return stopped_early_; }
+
+ private:
+  class HeapInterface {
+   public:
+    explicit HeapInterface(RecheckingDecimaterT* d) : d_(d) {}
+    bool less(VertexHandle a, VertexHandle b) { return key(a) < key(b); }
+    bool greater(VertexHandle a, VertexHandle b) { return key(a) > key(b); }
+    int get_heap_position(VertexHandle v) { return d_->heap_position_[static_cast<std::size_t>(v.idx())]; }
+    void set_heap_position(VertexHandle v, int i) { d_->heap_position_[static_cast<std::size_t>(v.idx())] = i; }
+
+   private:
+    // Ties broken by index, so the order never depends on the heap's history.
+    std::pair<float, int> key(VertexHandle v) const { return {d_->priority_[static_cast<std::size_t>(v.idx())], v.idx()}; }
+    RecheckingDecimaterT* d_;
+  };
+  using Heap = OpenMesh::Utils::HeapT<VertexHandle, HeapInterface>;
+
+  void heap_vertex(Heap& heap, VertexHandle v);
+
+  MeshT& mesh_;
+  Module* priority_module_ = nullptr;
+  std::vector<float> priority_;
+  std::vector<int> heap_position_;
+  std::vector<HalfedgeHandle> target_;
+  std::vector<std::pair<float, HalfedgeHandle>> candidates_;
+  std::vector<Removal> removals_;
+  bool stopped_early_ = false;
+};
+
+template <class MeshT>
+void RecheckingDecimaterT<MeshT>::heap_vertex(Heap& heap, VertexHandle v) {
+  candidates_.clear();
+  for (auto h : mesh_.voh_range(v)) {
+    CollapseInfo ci(mesh_, h);
+    if (!this->is_collapse_legal(ci)) continue;
+    const float prio = priority_module_ ? priority_module_->collapse_priority(ci) : 0.0f;
+    if (prio >= 0.0f) candidates_.push_back({prio, h});
+  }
+  // Insertion sort: a handful of entries, stable, and no allocation (std::stable_sort allocates).
+  for (std::size_t i = 1; i < candidates_.size(); ++i)
+    for (std::size_t j = i; j > 0 && candidates_[j].first < candidates_[j - 1].first; --j)
+      std::swap(candidates_[j], candidates_[j - 1]);
+  HalfedgeHandle best;
+  float best_prio = -1;
+  for (const auto& [prio, h] : candidates_) {
+    CollapseInfo ci(mesh_, h);
+    const float full = this->collapse_priority(ci);  // every binary module, then the priority
+    if (full >= 0.0f) {
+      best = h;
+      best_prio = full;
+      break;
+    }
+  }
+  const auto i = static_cast<std::size_t>(v.idx());
+  target_[i] = best;
+  priority_[i] = best_prio;
+  if (best.is_valid()) {
+    if (heap.is_stored(v))
+      heap.update(v);
+    else
+      heap.insert(v);
+  } else if (heap.is_stored(v)) {
+    heap.remove(v);
+  }
+}
+
+template <class MeshT>
+std::size_t RecheckingDecimaterT<MeshT>::decimate_to_faces(std::size_t n_faces) {
+  stopped_early_ = false;
+  if (!this->is_initialized()) return 0;
+  std::size_t faces = 0;
+  for (auto f : mesh_.faces())
+    if (!mesh_.status(f).deleted()) ++faces;
+  if (faces <= n_faces) return 0;
+
+  priority_.assign(mesh_.n_vertices(), -1.0f);
+  heap_position_.assign(mesh_.n_vertices(), -1);
+  target_.assign(mesh_.n_vertices(), HalfedgeHandle());
+  Heap heap{HeapInterface(this)};
+  heap.reserve(mesh_.n_vertices());
+  for (auto v : mesh_.vertices())
+    if (!mesh_.status(v).deleted()) heap_vertex(heap, v);
+
+  std::vector<VertexHandle> support;
+  std::size_t collapses = 0;
+  while (!heap.empty() && faces > n_faces) {
+    const VertexHandle v = heap.front();
+    heap.pop_front();
+    CollapseInfo ci(mesh_, target_[static_cast<std::size_t>(v.idx())]);
+    // The one change from DecimaterT: ask topology and every module again, since the mesh may
+    // have moved on, and look for another target if the answer changed.
+    if (!this->is_collapse_legal(ci) || this->collapse_priority(ci) < 0.0f) {
+      heap_vertex(heap, v);
+      continue;
+    }
+    support.clear();
+    for (auto w : mesh_.vv_range(ci.v0)) support.push_back(w);
+    faces -= (mesh_.is_boundary(ci.v0v1) || mesh_.is_boundary(ci.v1v0)) ? 1 : 2;
+    this->preprocess_collapse(ci);
+    mesh_.collapse(ci.v0v1);
+    ++collapses;
+    removals_.push_back({ci.v0, ci.v1});
+    if (mesh_.has_face_normals())
+      for (auto f : mesh_.vf_range(ci.v1)) mesh_.set_normal(f, mesh_.calc_face_normal(f));
+    this->postprocess_collapse(ci);
+    for (auto w : support) heap_vertex(heap, w);
+  }
+  stopped_early_ = faces > n_faces;
+  return collapses;
+}
+
+}  // namespace meshcast::server

@@ -1,0 +1,51 @@
+// Decomposition (§3.4): quantize, tag features, decimate to a base mesh under the paper's two
+// rules, and lay the removed vertices out as the broadcast's vertex stream.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/mesh.hpp"
+#include "proto/types.hpp"
+#include "server/decompose/features.hpp"
+
+namespace meshcast::server {
+
+struct DecomposeOptions {
+  std::size_t base_faces = 1000;
+  double feature_angle_deg = kDefaultFeatureAngleDeg;
+  int quant_bits = proto::kDefaultQuantBits;
+  std::size_t chunk_size = 0;          // 0: m = base vertex count (the paper)
+  std::string model_name;
+  proto::FlipParams flip{};
+};
+
+struct DecomposeSummary {
+  std::size_t input_vertices = 0, input_faces = 0, base_vertices = 0, base_faces = 0, stream_vertices = 0,
+              feature_edges = 0, locked_vertices = 0;
+  bool stopped_early = false;
+  double seconds = 0;
+};
+
+struct Decomposition {
+  proto::Stream stream;
+  DecomposeSummary summary;
+};
+
+// What happened inside, for tests that check the rules independently of the modules.
+struct DecomposeTrace {
+  geometry::Mesh snapped;      // the quantized input with its feature tags and locks, before decimation
+  std::vector<std::array<std::uint32_t, 2>> removals;  // {removed, kept} input vertex indices, removal order
+  std::vector<std::uint32_t> base_to_input;             // base vertex i was input vertex base_to_input[i]
+  FeatureStats features;
+};
+
+// Throws std::invalid_argument for options out of range (quant_bits, an empty input).
+// Deterministic: the same input and options give the same Stream.
+Decomposition decompose(const geometry::Mesh& input, const DecomposeOptions& options);
+Decomposition decompose(const geometry::Mesh& input, const DecomposeOptions& options, DecomposeTrace* trace);
+
+}  // namespace meshcast::server
