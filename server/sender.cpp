@@ -33,7 +33,7 @@ Sender::Sender(asio::io_context& io, asio::ip::udp::socket socket, std::shared_p
              settings.burst_bytes != 0
                  ? settings.burst_bytes
                  : default_burst_bytes(settings.rate_bps, largest_datagram(*carousel_) + settings.header_overhead),
-             settings.header_overhead, Pacer::Clock::now()),
+             settings.header_overhead, Pacer::Clock::now(), settings.catch_up),
       rng_(settings.seed),
       drop_(std::clamp(settings.drop, 0.0, 1.0)) {
   for (std::size_t i = 0; i < kBatch; ++i) {
@@ -89,7 +89,10 @@ void Sender::do_send() {
     asio::post(timer_.get_executor(), [self] { self->do_send(); });
     return;
   }
-  timer_.expires_at(now + pacer_.wait(cycle[next_].size(), now));
+  // Sleep until a burst's worth is there, not until the next datagram may go: fewer timer
+  // wake-ups is what keeps the CPU low at 10 Mbit/s.
+  const std::uint64_t next_wire = cycle[next_].size() + settings_.header_overhead;
+  timer_.expires_at(now + pacer_.wait_for_tokens(std::max(next_wire, pacer_.burst_bytes()), now));
   timer_.async_wait([self](const std::error_code& ec) {
     if (!ec) self->do_send();
   });

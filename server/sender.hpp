@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <random>
@@ -22,7 +23,9 @@ namespace meshcast::server {
 struct SenderSettings {
   std::uint64_t rate_bps = 10'000'000;
   std::size_t header_overhead = kIpv4UdpOverhead;
-  std::uint64_t burst_bytes = 0;  // 0: default_burst_bytes()
+  std::uint64_t burst_bytes = 0;  // 0: default_burst_bytes(); also how much goes per wake-up
+  // Credit a late wake-up may still claim; beyond it, a stall costs rate (see Pacer).
+  std::chrono::microseconds catch_up = std::chrono::milliseconds(20);
   double drop = 0;                // fraction of datagrams dropped before sending
   std::uint64_t seed = 1;         // of the drop pattern
 };

@@ -1,5 +1,5 @@
 // Guards the token bucket: long-run rate (headers counted), bursts bounded by the
-// bucket, no credit hoarded while idle, late wake-ups within the bucket cost no rate.
+// bucket, no credit hoarded while idle, late wake-ups within the catch-up cost no rate.
 #include "server/pacer.hpp"
 
 #include <deque>
@@ -66,13 +66,26 @@ TEST(PacerTest, LongRunRateCountsHeaders) {
   }
 }
 
-TEST(PacerTest, LateWakeUpsWithinTheBucketCostNoRate) {
+TEST(PacerTest, LateWakeUpsWithinTheCatchUpCostNoRate) {
   const std::uint64_t rate = 200'000'000;
   const auto burst = meshcast::server::default_burst_bytes(rate, 1228);
-  Pacer pacer(rate, burst, 28, t0());
-  // 200 µs late on every wake-up, less than the 250 µs bucket.
-  const auto wire = run(pacer, 1200, 2s, 200us);
-  EXPECT_NEAR(static_cast<double>(wire) * 8 / 2.0 / rate, 1.0, 0.01);
+  // 3 ms late on every wake-up: far beyond the 250 µs burst, within the 20 ms catch-up.
+  Pacer with(rate, burst, 28, t0(), 20ms);
+  EXPECT_NEAR(static_cast<double>(run(with, 1200, 2s, 3ms)) * 8 / 2.0 / rate, 1.0, 0.01);
+  // Without catch-up the same lateness costs most of the rate: the test can tell.
+  Pacer without(rate, burst, 28, t0());
+  EXPECT_LT(static_cast<double>(run(without, 1200, 2s, 3ms)) * 8 / 2.0 / rate, 0.5);
+}
+
+TEST(PacerTest, WaitForTokensWaitsForABurst) {
+  Pacer pacer(8'000'000, 4 * 1228, 28, t0(), 20ms);  // 1 byte per µs
+  for (int i = 0; i < 4; ++i) EXPECT_TRUE(pacer.try_send(1200, t0()));
+  EXPECT_EQ(pacer.wait(1200, t0()), 1228us);
+  EXPECT_EQ(pacer.wait_for_tokens(4 * 1228, t0()), 4 * 1228us);
+  // Then four go at once, and no more: an on-time wake-up sends one burst.
+  const auto later = t0() + 4 * 1228us;
+  for (int i = 0; i < 4; ++i) EXPECT_TRUE(pacer.try_send(1200, later)) << i;
+  EXPECT_FALSE(pacer.try_send(1200, later));
 }
 
 TEST(PacerTest, BurstsStayWithinTheBucket) {
