@@ -217,7 +217,7 @@ int main(int argc, char** argv) {
         return common::is_log_level(level) ? std::string{} : "unknown log level: " + level;
       })
       ->type_name("LEVEL");
-  app.set_config("--config", "", "read options from this file (TOML or INI)");
+  app.set_config("--config", "", "read options from this file (TOML or INI)")->type_name("FILE");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {

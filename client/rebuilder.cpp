@@ -16,7 +16,7 @@ void Rebuilder::reset() {
   rejected_base_faces_ = 0;
 }
 
-Applied Rebuilder::apply(Event&& event, const proto::Announce* announce) {
+Applied Rebuilder::apply(Event&& event, const proto::Announce* announce, const std::function<void()>& on_base) {
   Applied applied;
   if (event.session_changed) reset();
   if (event.base && announce) {
@@ -27,6 +27,7 @@ Applied Rebuilder::apply(Event&& event, const proto::Announce* announce) {
     const std::size_t expected = std::size_t{announce->base_vertices} + announce->stream_vertices;
     engine_ = std::make_unique<RebuildEngine>(std::move(base), announce->box, announce->flip, expected, roi_);
     applied.base_ready = true;
+    if (on_base) on_base();
   }
   if (engine_) {
     for (const auto& packet : event.vertices) {

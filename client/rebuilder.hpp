@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -31,7 +32,8 @@ class Rebuilder {
   explicit Rebuilder(std::optional<RegionOfInterest> roi = std::nullopt);
 
   // `announce` is the session's (Session::announce()) when the event carries a base or vertices.
-  Applied apply(Event&& event, const proto::Announce* announce);
+  // `on_base` runs once the engine holds the bare base mesh, before any vertex goes in.
+  Applied apply(Event&& event, const proto::Announce* announce, const std::function<void()>& on_base = {});
 
   bool has_mesh() const { return engine_ != nullptr; }
   const geometry::Mesh& mesh() const { return engine_->mesh(); }

@@ -1,0 +1,82 @@
+#include "client/receiver.hpp"
+
+#include <cerrno>
+#include <cstring>
+
+#include <spdlog/spdlog.h>
+
+namespace meshcast::client {
+
+Receiver::Receiver(asio::ip::udp::socket socket, DatagramQueue& queue)
+    : socket_(std::move(socket)), queue_(queue), buffers_(kBatch * kMaxDatagram) {
+  socket_.non_blocking(true);
+  int one = 1;
+  // The kernel then tells, with every datagram, how many it has dropped on this socket.
+  if (::setsockopt(socket_.native_handle(), SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) != 0) {
+    spdlog::debug("SO_RXQ_OVFL unavailable: {}", std::strerror(errno));
+  }
+}
+
+void Receiver::stop() {
+  stopped_ = true;
+  std::error_code ignored;
+  socket_.cancel(ignored);
+}
+
+int Receiver::receive_buffer() const {
+  asio::socket_base::receive_buffer_size size;
+  std::error_code ec;
+  socket_.get_option(size, ec);
+  return ec ? 0 : size.value();
+}
+
+void Receiver::do_receive() {
+  socket_.async_wait(asio::ip::udp::socket::wait_read, [this](const std::error_code& error) { on_readable(error); });
+}
+
+void Receiver::on_readable(const std::error_code& error) {
+  if (stopped_ || error == asio::error::operation_aborted) return;
+  if (error) {
+    spdlog::warn("receive: {}", error.message());
+  } else {
+    // Drain what is there, a batch at a time, before waiting again.
+    for (int round = 0; round < 64 && read_batch() == kBatch; ++round) {
+    }
+  }
+  do_receive();
+}
+
+std::size_t Receiver::read_batch() {
+  for (std::size_t i = 0; i < kBatch; ++i) {
+    iovecs_[i] = {buffers_.data() + i * kMaxDatagram, kMaxDatagram};
+    std::memset(&messages_[i], 0, sizeof(mmsghdr));
+    messages_[i].msg_hdr.msg_iov = &iovecs_[i];
+    messages_[i].msg_hdr.msg_iovlen = 1;
+    messages_[i].msg_hdr.msg_control = controls_[i].data();
+    messages_[i].msg_hdr.msg_controllen = controls_[i].size();
+  }
+  const int n = ::recvmmsg(socket_.native_handle(), messages_.data(), kBatch, MSG_DONTWAIT, nullptr);
+  if (n <= 0) {
+    if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
+      spdlog::warn("recvmmsg: {}", std::strerror(errno));
+    }
+    return 0;
+  }
+  for (int i = 0; i < n; ++i) {
+    msghdr& header = messages_[i].msg_hdr;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&header); c != nullptr; c = CMSG_NXTHDR(&header, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+        std::uint32_t dropped = 0;
+        std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
+        kernel_drops_.store(dropped, std::memory_order_relaxed);  // cumulative for the socket
+      }
+    }
+    const std::uint8_t* data = buffers_.data() + static_cast<std::size_t>(i) * kMaxDatagram;
+    // A truncated datagram goes on as it is; the session counts it as invalid.
+    queue_.try_push(std::vector<std::uint8_t>(data, data + messages_[i].msg_len));
+  }
+  datagrams_.fetch_add(static_cast<std::uint64_t>(n), std::memory_order_relaxed);
+  return static_cast<std::size_t>(n);
+}
+
+}  // namespace meshcast::client

@@ -1,0 +1,53 @@
+// The socket side of meshcast-client: reads datagrams off the joined multicast socket
+// in batches and hands them to the rebuild thread's bounded queue, never waiting on it.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+#include <sys/socket.h>
+
+#include <asio/ip/udp.hpp>
+
+#include "client/bounded_queue.hpp"
+
+namespace meshcast::client {
+
+using DatagramQueue = BoundedQueue<std::vector<std::uint8_t>>;
+
+// Reads with recvmmsg when the socket is readable; SO_RXQ_OVFL reports the kernel's drops.
+class Receiver {
+ public:
+  Receiver(asio::ip::udp::socket socket, DatagramQueue& queue);
+
+  void start() { do_receive(); }
+  void stop();
+
+  std::uint64_t datagrams() const { return datagrams_.load(std::memory_order_relaxed); }
+  // Datagrams the kernel dropped because the socket buffer was full.
+  std::uint64_t kernel_drops() const { return kernel_drops_.load(std::memory_order_relaxed); }
+  // The receive buffer the kernel actually granted (bytes).
+  int receive_buffer() const;
+
+ private:
+  void do_receive();
+  void on_readable(const std::error_code& error);
+  std::size_t read_batch();
+
+  static constexpr std::size_t kBatch = 32;
+  static constexpr std::size_t kMaxDatagram = 65536;
+
+  asio::ip::udp::socket socket_;
+  DatagramQueue& queue_;
+  std::vector<std::uint8_t> buffers_;  // kBatch × kMaxDatagram
+  std::array<mmsghdr, kBatch> messages_{};
+  std::array<iovec, kBatch> iovecs_{};
+  std::array<std::array<char, CMSG_SPACE(sizeof(std::uint32_t))>, kBatch> controls_{};
+  std::atomic<std::uint64_t> datagrams_{0};
+  std::atomic<std::uint64_t> kernel_drops_{0};
+  bool stopped_ = false;
+};
+
+}  // namespace meshcast::client

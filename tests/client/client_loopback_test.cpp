@@ -1,0 +1,317 @@
+// Guards the daemons together on loopback multicast: late tune-in, loss, server restart, SIGTERM, and noise.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <asio/io_context.hpp>
+#include <nlohmann/json.hpp>
+
+#include "common/mesh_io.hpp"
+#include "common/multicast.hpp"
+#include "common/surface_distance.hpp"
+#include "proto/datagram.hpp"
+
+namespace meshcast::client {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+const std::string kBin = MESHCAST_BIN_DIR;
+const std::string kData = MESHCAST_TEST_DATA;
+
+// A child process started with execv, stdout and stderr into `log`; killed on destruction.
+class Process {
+ public:
+  Process(const std::vector<std::string>& argv, const std::string& log) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) {
+        ::dup2(fd, 1);
+        ::dup2(fd, 2);
+      }
+      std::vector<char*> args;
+      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+      args.push_back(nullptr);
+      ::execv(args[0], args.data());
+      ::_exit(127);
+    }
+  }
+  Process(const Process&) = delete;
+  Process& operator=(const Process&) = delete;
+  ~Process() {
+    if (running()) {
+      ::kill(pid_, SIGKILL);
+      wait(5s);
+    }
+  }
+  bool running() const { return pid_ > 0 && !exit_code_; }
+  void signal(int number) const {
+    if (running()) ::kill(pid_, number);
+  }
+  // The exit code, or nullopt if it is still running after `timeout`.
+  std::optional<int> wait(std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (!exit_code_) {
+      int status = 0;
+      const pid_t r = ::waitpid(pid_, &status, WNOHANG);
+      if (r == pid_) {
+        exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        break;
+      }
+      if (std::chrono::steady_clock::now() >= deadline) break;
+      std::this_thread::sleep_for(20ms);
+    }
+    return exit_code_;
+  }
+  int stop() {
+    signal(SIGTERM);
+    return wait(20s).value_or(-1);
+  }
+
+ private:
+  pid_t pid_ = -1;
+  std::optional<int> exit_code_;
+};
+
+nlohmann::json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) return nullptr;
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+std::string log_of(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Polls a status file until `pred` holds or the time is up.
+template <class Pred>
+nlohmann::json wait_status(const fs::path& path, Pred pred, std::chrono::seconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  nlohmann::json j;
+  while (std::chrono::steady_clock::now() < deadline) {
+    j = read_json(path);
+    if (j.is_object() && pred(j)) return j;
+    std::this_thread::sleep_for(50ms);
+  }
+  return j;
+}
+
+class LoopbackFixture : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(fs::exists(kBin + "/meshcast-client")) << "build the meshcast-client target first";
+    ASSERT_TRUE(fs::exists(kBin + "/meshcast-server")) << "build the meshcast-server target first";
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("meshcast-loopback-" + std::to_string(::getpid()) + "-" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    // A group and port of our own, so parallel runs and other suites do not meet.
+    static int serial = 0;
+    const int n = (::getpid() * 7 + serial++) % 250 + 1;
+    port_ = 21000 + (::getpid() % 8000) + serial;
+    group_ = "239.255.66." + std::to_string(n) + ":" + std::to_string(port_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  std::unique_ptr<Process> server(const std::string& model, const std::vector<std::string>& extra,
+                                  const std::string& name = "server") {
+    std::vector<std::string> argv = {kBin + "/meshcast-server", "--model", model, "--group", group_,
+                                     "--interface", "127.0.0.1", "--log-level", "warn"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return std::make_unique<Process>(argv, (dir_ / (name + ".log")).string());
+  }
+
+  std::unique_ptr<Process> client(const std::string& name, const std::vector<std::string>& extra) {
+    std::vector<std::string> argv = {kBin + "/meshcast-client", "--group", group_, "--interface", "127.0.0.1",
+                                     "--out", (dir_ / name).string(), "--status",
+                                     (dir_ / (name + ".json")).string(), "--status-every", "100ms"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return std::make_unique<Process>(argv, (dir_ / (name + ".log")).string());
+  }
+
+  fs::path dir_;
+  std::string group_;
+  int port_ = 0;
+};
+
+double hausdorff(const fs::path& snapshot, const geometry::Mesh& reference) {
+  auto rebuilt = geometry::read_mesh(snapshot.string());
+  if (!rebuilt.ok()) return 1e9;
+  return geometry::surface_distance(rebuilt.mesh, reference).hausdorff;
+}
+
+class ServerAndClientsLoopbackTest : public LoopbackFixture {};
+
+TEST_F(ServerAndClientsLoopbackTest, ThreeClientsStartedAtDifferentMomentsAllComplete) {
+  const std::string model = kData + "/fandisk.off";
+  auto srv = server(model, {"--rate", "2M", "--j", "3"});
+  std::vector<std::unique_ptr<Process>> clients;
+  for (int i = 0; i < 3; ++i) {
+    // 0, 170 and 340 ms apart: each tunes in at another point of the ~250 ms cycle.
+    std::this_thread::sleep_for(170ms);
+    clients.push_back(client("c" + std::to_string(i), {"--exit-when", "complete", "--timeout", "30s"}));
+  }
+  auto reference = geometry::read_mesh(model);
+  ASSERT_TRUE(reference.ok());
+  std::vector<nlohmann::json> status;
+  for (int i = 0; i < 3; ++i) {
+    const std::string name = "c" + std::to_string(i);
+    ASSERT_EQ(clients[i]->wait(40s), 0) << log_of(dir_ / (name + ".log"));
+    status.push_back(read_json(dir_ / (name + ".json")));
+    const auto& s = status.back();
+    EXPECT_EQ(s["state"], "complete") << name;
+    EXPECT_EQ(s["vertices_received"], s["vertices_total"]) << name;
+    EXPECT_GT(s["vertices_total"].get<int>(), 0) << name;
+    EXPECT_GT(s["seconds_to_base"].get<double>(), 0) << name;
+    EXPECT_GE(s["seconds_to_complete"].get<double>(), s["seconds_to_base"].get<double>()) << name;
+    EXPECT_EQ(s["packets_invalid"], 0) << name;
+    EXPECT_EQ(s["queue_drops"], 0) << name;
+    const auto latest = dir_ / name / "fandisk-latest.ply";
+    ASSERT_TRUE(fs::exists(latest)) << name;
+    EXPECT_LT(hausdorff(latest, reference.mesh), 0.005) << name;
+  }
+  for (int i = 1; i < 3; ++i) {
+    EXPECT_EQ(status[i]["session"], status[0]["session"]);
+    EXPECT_EQ(status[i]["vertices_total"], status[0]["vertices_total"]);
+    EXPECT_EQ(status[i]["mesh_vertices"], status[0]["mesh_vertices"]);
+  }
+  EXPECT_EQ(srv->stop(), 0);
+}
+
+class DropLoopbackTest : public LoopbackFixture {};
+
+TEST_F(DropLoopbackTest, EveryClientCompletesDespiteThirtyPercentLoss) {
+  const std::string model = kData + "/fandisk.off";
+  auto srv = server(model, {"--rate", "4M", "--j", "2", "--drop", "0.3", "--seed", "5"});
+  std::vector<std::unique_ptr<Process>> clients;
+  for (int i = 0; i < 3; ++i) {
+    std::this_thread::sleep_for(100ms);
+    clients.push_back(client("c" + std::to_string(i), {"--exit-when", "complete", "--timeout", "40s"}));
+  }
+  for (int i = 0; i < 3; ++i) {
+    const std::string name = "c" + std::to_string(i);
+    ASSERT_EQ(clients[i]->wait(50s), 0) << log_of(dir_ / (name + ".log"));
+    const auto s = read_json(dir_ / (name + ".json"));
+    EXPECT_EQ(s["state"], "complete");
+    EXPECT_EQ(s["vertices_received"], s["vertices_total"]);
+    // The loss is visible in the sequence gaps, and extra cycles brought copies.
+    EXPECT_GT(s["packets_lost_estimate"].get<int>(), 0);
+    EXPECT_GT(s["packets_duplicate"].get<int>(), 0);
+  }
+  EXPECT_EQ(srv->stop(), 0);
+}
+
+class SessionChangeLoopbackTest : public LoopbackFixture {};
+
+TEST_F(SessionChangeLoopbackTest, RestartWithAnotherModelKeepsTheOldFinalSnapshot) {
+  auto srv = server(kData + "/fandisk.off", {"--rate", "4M"});
+  auto cl = client("c", {"--timeout", "60s"});
+  const auto status = dir_ / "c.json";
+  auto first = wait_status(status, [](const auto& j) { return j["state"] == "complete"; }, 30s);
+  ASSERT_EQ(first["state"], "complete") << log_of(dir_ / "c.log");
+  const auto first_vertices = first["mesh_vertices"].get<std::size_t>();
+  EXPECT_EQ(srv->stop(), 0);
+
+  auto next = server(kData + "/elephant.off", {"--rate", "4M"}, "server2");
+  auto second = wait_status(
+      status, [&](const auto& j) { return j["session"] != first["session"] && j["state"] == "complete"; }, 40s);
+  EXPECT_EQ(second["state"], "complete") << log_of(dir_ / "c.log");
+  EXPECT_EQ(second["model"], "elephant");
+  EXPECT_EQ(second["sessions"], 2);
+  EXPECT_EQ(cl->stop(), 0);
+  EXPECT_EQ(next->stop(), 0);
+
+  auto old = geometry::read_mesh((dir_ / "c" / "fandisk-latest.ply").string());
+  ASSERT_TRUE(old.ok()) << old.error;
+  EXPECT_EQ(old.mesh.n_vertices(), first_vertices);
+  auto now = geometry::read_mesh((dir_ / "c" / "elephant-latest.ply").string());
+  ASSERT_TRUE(now.ok()) << now.error;
+  EXPECT_EQ(now.mesh.n_vertices(), second["mesh_vertices"].get<std::size_t>());
+}
+
+class SigtermLoopbackTest : public LoopbackFixture {};
+
+TEST_F(SigtermLoopbackTest, SigtermDuringTheBuildLeavesAValidFinalSnapshot) {
+  // Slow enough that the build takes seconds.
+  auto srv = server(kData + "/fandisk.off", {"--rate", "150k", "--j", "2"});
+  auto cl = client("c", {"--timeout", "60s"});
+  const auto status = dir_ / "c.json";
+  auto building = wait_status(
+      status,
+      [](const auto& j) { return j["state"] == "building" && j["vertices_received"].template get<int>() > 500; }, 30s);
+  ASSERT_EQ(building["state"], "building") << log_of(dir_ / "c.log");
+  EXPECT_EQ(cl->stop(), 0);
+  const auto last = read_json(status);
+  EXPECT_EQ(last["state"], "building");
+  auto snapshot = geometry::read_mesh((dir_ / "c" / "fandisk-latest.ply").string());
+  ASSERT_TRUE(snapshot.ok()) << snapshot.error;
+  // The final snapshot holds everything received up to the signal, not only the base.
+  EXPECT_EQ(snapshot.mesh.n_vertices(), last["mesh_vertices"].get<std::size_t>());
+  EXPECT_GT(snapshot.mesh.n_vertices(), 1000u);
+  EXPECT_EQ(srv->stop(), 0);
+}
+
+class NoiseLoopbackTest : public LoopbackFixture {};
+
+TEST_F(NoiseLoopbackTest, GarbageInTheGroupIsCountedAndTheClientCompletes) {
+  auto srv = server(kData + "/fandisk.off", {"--rate", "1M", "--j", "2"});
+  auto cl = client("c", {"--exit-when", "complete", "--timeout", "40s"});
+  // The noise sender: random bytes, truncated frames, and well-framed packets of nonsense.
+  asio::io_context io;
+  std::string error;
+  const auto group = common::parse_group(group_, &error);
+  ASSERT_TRUE(group) << error;
+  common::SenderOptions options;
+  options.interface = "127.0.0.1";
+  auto socket = common::open_sender(io, *group, options);
+  std::mt19937 rng(11);
+  std::size_t sent = 0;
+  const auto deadline = std::chrono::steady_clock::now() + 40s;
+  while (cl->running() && !cl->wait(0ms) && std::chrono::steady_clock::now() < deadline) {
+    for (int k = 0; k < 20; ++k) {
+      std::vector<std::uint8_t> payload(1 + rng() % 1100);
+      for (auto& b : payload) b = static_cast<std::uint8_t>(rng());
+      std::vector<std::uint8_t> datagram;
+      switch (k % 3) {
+        case 0: datagram = payload; break;
+        case 1: datagram = proto::frame({proto::PacketType::vertices, 0, rng(), 0}, payload); break;
+        case 2:
+          datagram = proto::frame({proto::PacketType::base, 0, 1, 0}, payload);
+          datagram.resize(datagram.size() / 2);
+          break;
+      }
+      std::error_code ec;
+      socket.send(asio::buffer(datagram), 0, ec);
+      if (!ec) ++sent;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_EQ(cl->wait(5s), 0) << log_of(dir_ / "c.log");
+  const auto s = read_json(dir_ / "c.json");
+  EXPECT_EQ(s["state"], "complete");
+  EXPECT_EQ(s["vertices_received"], s["vertices_total"]);
+  EXPECT_GT(sent, 0u);
+  EXPECT_GT(s["packets_invalid"].get<int>(), 0);
+  EXPECT_EQ(srv->stop(), 0);
+}
+
+}  // namespace
+}  // namespace meshcast::client
