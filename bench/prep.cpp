@@ -1,0 +1,100 @@
+// bench_prep: decomposition speed (vertices removed per second) beside plain OpenMesh quadric
+// decimation (ModQuadricT alone) to the same face target, measured in the same run (issue 3).
+// Targets: prep within 3x of plain; a >= 1M-vertex mesh prepared in under 60 s.
+//   bench_prep [--quick]   (--quick skips the 1M-vertex mesh)
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
+#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
+#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
+#include <spdlog/spdlog.h>
+
+#include "common/mesh_io.hpp"
+#include "server/decompose/decomposer.hpp"
+
+using meshcast::geometry::Mesh;
+
+namespace {
+
+constexpr std::size_t kBaseFaces = 1000;
+
+struct Row {
+  std::string model;
+  std::size_t vertices = 0;
+  std::size_t prep_removed = 0, plain_removed = 0;
+  double prep_seconds = 0, plain_seconds = 0;
+  std::size_t prep_faces = 0;
+};
+
+Row measure(const std::string& name, const Mesh& mesh) {
+  Row row;
+  row.model = name;
+  row.vertices = mesh.n_vertices();
+  {
+    meshcast::server::DecomposeOptions options;
+    options.base_faces = kBaseFaces;
+    const auto d = meshcast::server::decompose(mesh, options);
+    row.prep_seconds = d.summary.seconds;
+    row.prep_removed = d.summary.stream_vertices;
+    row.prep_faces = d.summary.base_faces;
+  }
+  {
+    Mesh plain = mesh;
+    const auto start = std::chrono::steady_clock::now();
+    OpenMesh::Decimater::DecimaterT<Mesh> decimater(plain);
+    OpenMesh::Decimater::ModQuadricT<Mesh>::Handle quadric;
+    decimater.add(quadric);
+    decimater.initialize();
+    row.plain_removed = decimater.decimate_to_faces(0, kBaseFaces);
+    plain.garbage_collection();
+    row.plain_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  return row;
+}
+
+Mesh load(const std::string& path) {
+  auto loaded = meshcast::geometry::read_mesh(path);
+  if (!loaded.ok()) {
+    std::fprintf(stderr, "%s\n", loaded.error.c_str());
+    std::exit(2);
+  }
+  return std::move(loaded.mesh);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_level(spdlog::level::warn);
+  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  const std::string data = MESHCAST_TEST_DATA;
+  std::vector<Row> rows;
+  rows.push_back(measure("elephant.off", load(data + "/elephant.off")));
+  rows.push_back(measure("bunny00.off", load(data + "/bunny00.off")));
+  if (!quick) {
+    // Large input: Loop subdivision of a real model, as DESIGN.md asks (26k -> 1.66M vertices).
+    Mesh big = load(data + "/armadillo.off");
+    OpenMesh::Subdivider::Uniform::LoopT<Mesh, double> loop;
+    loop.attach(big);
+    loop(3);
+    loop.detach();
+    big.update_face_normals();
+    rows.push_back(measure("armadillo.off x Loop^3", big));
+  }
+
+  std::printf("target: %zu base faces; goal: prep <= 3.0x plain time, >= 1M vertices in < 60 s\n", kBaseFaces);
+  std::printf("%-24s %9s %7s %10s %9s %12s %9s %12s %7s %s\n", "model", "vertices", "faces", "removed", "prep s",
+              "prep v/s", "plain s", "plain v/s", "ratio", "goal");
+  for (const auto& r : rows) {
+    const double ratio = r.prep_seconds / r.plain_seconds;
+    std::string goal = ratio <= 3.0 ? "ratio ok" : "ratio MISSED";
+    if (r.vertices >= 1000000) goal += r.prep_seconds < 60 ? ", <60 s ok" : ", <60 s MISSED";
+    std::printf("%-24s %9zu %7zu %10zu %9.2f %12.0f %9.2f %12.0f %6.2fx %s\n", r.model.c_str(), r.vertices,
+                r.prep_faces, r.prep_removed, r.prep_seconds, r.prep_removed / r.prep_seconds, r.plain_seconds,
+                r.plain_removed / r.plain_seconds, ratio, goal.c_str());
+  }
+  return 0;
+}
