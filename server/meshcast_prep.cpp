@@ -1,0 +1,177 @@
+// meshcast-prep: turns a mesh file into a .mcs stream (base mesh + ordered vertex stream, §3.4),
+// or with --inspect prints a stream file's header and counts.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "common/logging.hpp"
+#include "common/mesh_io.hpp"
+#include "proto/result.hpp"
+#include "proto/stream_file.hpp"
+#include "server/decompose/decomposer.hpp"
+
+namespace {
+
+using namespace meshcast;
+
+constexpr const char* kTool = "meshcast-prep";
+
+int fail(const std::string& message) {
+  std::cerr << kTool << ": " << message << "\n";
+  return 2;
+}
+
+// Write to a temporary file beside `path`, then rename: a reader never sees half a file, and a
+// failed run leaves nothing behind.
+bool write_atomically(const std::string& path, const std::vector<std::uint8_t>& bytes, std::string* error) {
+  std::string temp = path + ".tmp-XXXXXX";
+  const int fd = ::mkstemp(temp.data());
+  if (fd < 0) {
+    *error = "cannot create a file beside " + path + ": " + std::strerror(errno);
+    return false;
+  }
+  std::size_t done = 0;
+  bool ok = true;
+  while (ok && done < bytes.size()) {
+    const auto n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) ok = false;
+    else done += static_cast<std::size_t>(n);
+  }
+  if (ok) ok = ::fchmod(fd, 0644) == 0 && ::fsync(fd) == 0;
+  if (::close(fd) != 0) ok = false;
+  if (ok && std::rename(temp.c_str(), path.c_str()) != 0) ok = false;
+  if (!ok) {
+    *error = "cannot write " + path + ": " + std::strerror(errno);
+    ::unlink(temp.c_str());
+  }
+  return ok;
+}
+
+int inspect(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail(path + ": cannot open file");
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto decoded = proto::decode_stream_file(bytes);
+  if (!decoded) return fail(path + ": not a valid stream file (" + std::string(proto::to_string(decoded.error())) + ")");
+  const proto::Stream& s = *decoded;
+  std::size_t feature_vertices = 0, feature_stream = 0;
+  for (bool f : s.base.feature_vertex) feature_vertices += f;
+  for (const auto& v : s.vertices) feature_stream += v.feature;
+  const std::size_t chunks = s.chunk_size > 0 ? (s.vertices.size() + s.chunk_size - 1) / s.chunk_size : 0;
+  std::printf("file          %s (%zu bytes, format version %u)\n", path.c_str(), bytes.size(), proto::kStreamFileVersion);
+  std::printf("model         %s\n", s.model_name.empty() ? "(unnamed)" : s.model_name.c_str());
+  std::printf("box           [%g %g %g] - [%g %g %g]\n", s.box.min[0], s.box.min[1], s.box.min[2], s.box.max[0],
+              s.box.max[1], s.box.max[2]);
+  std::printf("quantization  %u bits per axis\n", s.quant_bits);
+  std::printf("flip          area ratio %g, crease %g deg, normal variation %g deg, min-angle max crease %g deg, budget %u\n",
+              s.flip.area_ratio, s.flip.crease_deg, s.flip.normal_variation_deg, s.flip.min_angle_max_crease_deg,
+              s.flip.flip_budget);
+  std::printf("base mesh     %zu vertices (%zu feature), %zu faces, %zu feature edges\n", s.base.positions.size(),
+              feature_vertices, s.base.faces.size(), s.base.feature_edges.size());
+  std::printf("stream        %zu vertices (%zu feature)\n", s.vertices.size(), feature_stream);
+  std::printf("chunks        %zu of m = %u vertices\n", chunks, s.chunk_size);
+  std::printf("total         %zu vertices\n", s.base.positions.size() + s.vertices.size());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Decompose a mesh into a base mesh and an ordered vertex stream (.mcs) for meshcast-server.", kTool};
+  std::string mesh_path, out_path, inspect_path, log_level = "info";
+  server::DecomposeOptions options;
+  app.add_option("MESH", mesh_path, "Input mesh (.off, .obj, .ply, .stl)");
+  app.add_option("-o,--output", out_path, "Output stream file (.mcs)");
+  app.add_option("--base-faces", options.base_faces, "Target face count of the base mesh")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 30));
+  app.add_option("--feature-angle", options.feature_angle_deg,
+                 "Dihedral angle (degrees) above which an edge is a feature edge")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 180.0));
+  app.add_option("--quant-bits", options.quant_bits, "Bits per axis of the quantized positions")
+      ->capture_default_str()
+      ->check(CLI::Range(proto::kMinQuantBits, proto::kMaxQuantBits));
+  app.add_option("--chunk-size", options.chunk_size, "Vertices per chunk m (0: the base vertex count)")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{0}, std::size_t{proto::kMaxStreamVertices}));
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")
+      ->capture_default_str()
+      ->check([](const std::string& level) {
+        return common::is_log_level(level) ? std::string{} : "unknown log level: " + level;
+      });
+  app.add_option("--inspect", inspect_path, "Print the header and counts of a stream file and exit");
+  app.set_config("--config", "", "Read options from an INI/TOML file (keys are the long option names)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::Error& e) {
+    return fail(e.what());
+  }
+
+  try {
+    common::setup_logging(log_level, kTool);
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
+
+  if (!inspect_path.empty()) {
+    if (!mesh_path.empty() || !out_path.empty()) return fail("--inspect takes no MESH or --output");
+    return inspect(inspect_path);
+  }
+  if (mesh_path.empty()) return fail("missing MESH (see --help)");
+  if (out_path.empty()) return fail("missing -o OUT.mcs (see --help)");
+
+  auto loaded = geometry::read_mesh(mesh_path);
+  if (!loaded.ok()) return fail(loaded.error);
+  if (loaded.dropped_isolated > 0) spdlog::warn("dropped {} isolated vertices", loaded.dropped_isolated);
+  if (loaded.dropped_degenerate > 0) spdlog::warn("dropped {} zero-area faces", loaded.dropped_degenerate);
+  spdlog::info("{}: {} vertices, {} faces", mesh_path, loaded.mesh.n_vertices(), loaded.mesh.n_faces());
+
+  options.model_name = std::filesystem::path(mesh_path).stem().string();
+  server::Decomposition decomposition;
+  try {
+    decomposition = server::decompose(loaded.mesh, options);
+  } catch (const std::invalid_argument& e) {
+    return fail(mesh_path + ": " + e.what());
+  }
+  std::string error;
+  if (!write_atomically(out_path, proto::encode_stream_file(decomposition.stream), &error)) return fail(error);
+
+  const auto& s = decomposition.summary;
+  const nlohmann::json summary = {
+      {"input_vertices", s.input_vertices},
+      {"input_faces", s.input_faces},
+      {"base_vertices", s.base_vertices},
+      {"base_faces", s.base_faces},
+      {"stream_vertices", s.stream_vertices},
+      {"feature_edges", s.feature_edges},
+      {"locked_vertices", s.locked_vertices},
+      {"chunk_size", decomposition.stream.chunk_size},
+      {"stopped_early", s.stopped_early},
+      {"dropped_isolated", loaded.dropped_isolated},
+      {"dropped_degenerate", loaded.dropped_degenerate},
+      {"seconds", s.seconds},
+  };
+  std::cout << summary.dump() << std::endl;
+  return 0;
+}
