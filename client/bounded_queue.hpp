@@ -66,6 +66,12 @@ class BoundedQueue {
     ready_.notify_all();
   }
 
+  // For a single producer: true means the next try_push would fail.
+  bool full() const {
+    std::lock_guard lock(mutex_);
+    return items_.size() >= capacity_;
+  }
+
   std::uint64_t drops() const { return drops_.load(std::memory_order_relaxed); }
   std::size_t capacity() const { return capacity_; }
   std::size_t size() const {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -52,43 +53,111 @@ std::vector<double> parse_numbers(const std::string& text) {
   return out;
 }
 
-// The shared state of the two threads: flags the socket thread sets, figures it counts.
+// The shared state of the two threads: flags the socket thread sets.
 struct Signals {
   std::atomic<bool> stop{false};
   std::atomic<bool> snapshot{false};
 };
 
-// The rebuild thread: everything that is not the socket.
+// One unit of work for the rebuild thread: an event worth applying, with the announcement
+// when the event needs it (a new base mesh or a new session).
+struct Work {
+  Event event;
+  std::optional<proto::Announce> announce;
+};
+using WorkQueue = BoundedQueue<Work>;
+
+// What the status needs from the socket thread's session, copied under a lock.
+struct SessionView {
+  SessionCounters counters;
+  SessionState state = SessionState::listening;
+  std::optional<std::uint64_t> id;
+  std::string model;
+  std::uint64_t vertices_received = 0;
+  std::uint64_t vertices_total = 0;
+  std::optional<Clock::time_point> first_packet;
+  std::uint64_t queue_drops = 0;
+};
+
+// The socket thread's half: every datagram goes through the session at once, so copies
+// and garbage cost nothing downstream; only new information is queued for the rebuild.
+// When the queue is full the datagram is dropped before the session sees it, so it is
+// not marked as seen and its next copy is taken.
+class Intake {
+ public:
+  Intake(const SessionOptions& options, WorkQueue& queue) : session_(options), queue_(queue) {}
+
+  void on_datagram(std::span<const std::uint8_t> datagram) {
+    const auto now = Clock::now();
+    if (queue_.full()) {
+      std::lock_guard lock(mutex_);
+      ++view_.queue_drops;
+      if (!view_.first_packet) view_.first_packet = now;
+      return;
+    }
+    auto event = session_.push(datagram);
+    if (event.verdict == Verdict::invalid) {
+      spdlog::debug("invalid datagram ({} bytes): {}", datagram.size(), proto::to_string(event.error));
+    }
+    const bool useful = event.session_changed || event.base || !event.vertices.empty() || event.complete;
+    if (useful) {
+      Work work{std::move(event), std::nullopt};
+      if (work.event.base || work.event.session_changed) work.announce = *session_.announce();
+      queue_.try_push(std::move(work));  // room was checked; this thread is the only producer
+    }
+    std::lock_guard lock(mutex_);
+    if (!view_.first_packet) view_.first_packet = now;
+    view_.counters = session_.counters();
+    view_.state = session_.state();
+    view_.vertices_received = session_.vertices_received();
+    if (view_.id != session_.session_id()) {
+      view_.id = session_.session_id();
+      const auto* a = session_.announce();
+      view_.model = a ? a->model_name : std::string();
+      view_.vertices_total = a ? a->stream_vertices : 0;
+    }
+  }
+
+  SessionView view() const {
+    std::lock_guard lock(mutex_);
+    return view_;
+  }
+
+ private:
+  Session session_;
+  WorkQueue& queue_;
+  mutable std::mutex mutex_;
+  SessionView view_;
+};
+
+// The rebuild thread: the engine, snapshots and status.
 class Worker {
  public:
-  Worker(const ClientOptions& options, DatagramQueue& queue, const Receiver& receiver, Signals& signals)
+  Worker(const ClientOptions& options, WorkQueue& queue, const Intake& intake, const Receiver& receiver,
+         Signals& signals)
       : options_(options),
         queue_(queue),
+        intake_(intake),
         receiver_(receiver),
         signals_(signals),
-        session_(SessionOptions{options.buffer_bytes}),
         rebuilder_(options.roi),
         snapshots_(options.out, options.format),
         status_(options.status_path, options.metrics_path) {}
 
-  int run() {
-    start_ = Clock::now();
-    started_at_ = unix_now();
+  int run(Clock::time_point start, double started_at) {
+    start_ = start;
+    started_at_ = started_at;
     next_status_ = start_;
     next_snapshot_ = options_.snapshot_every ? start_ + *options_.snapshot_every : Clock::time_point::max();
     const auto watchdog = common::watchdog_interval();
     auto next_watchdog = start_;
-    std::vector<std::vector<std::uint8_t>> batch;
     int exit_code = kExitOk;
     while (!signals_.stop.load()) {
-      if (auto first = queue_.pop_for(std::chrono::milliseconds(50))) {
-        batch.clear();
-        batch.push_back(std::move(*first));
-        queue_.drain(batch, 255);
-        for (auto& datagram : batch) {
-          process(datagram);
-          if (done()) break;
-        }
+      // Apply what is queued, checking the clock and flags between items.
+      const auto until = Clock::now() + std::chrono::milliseconds(50);
+      while (auto work = queue_.pop_for(std::chrono::milliseconds(20))) {
+        apply(std::move(*work));
+        if (done() || signals_.stop.load() || Clock::now() >= until) break;
       }
       const auto now = Clock::now();
       if (done()) break;
@@ -107,7 +176,7 @@ class Worker {
       }
       if (options_.timeout && now - start_ >= *options_.timeout) {
         spdlog::warn("timed out after {} s in state {}", std::chrono::duration<double>(now - start_).count(),
-                     to_string(session_.state()));
+                     state());
         exit_code = kExitTimeout;
         break;
       }
@@ -120,33 +189,29 @@ class Worker {
   }
 
  private:
-  void process(const std::vector<std::uint8_t>& datagram) {
+  void apply(Work&& work) {
     const auto now = Clock::now();
-    if (!first_packet_) first_packet_ = now;
-    auto event = session_.push(datagram);
-    if (event.verdict == Verdict::invalid) {
-      spdlog::debug("invalid datagram ({} bytes): {}", datagram.size(), proto::to_string(event.error));
-    }
-    if (event.session_changed) {
-      spdlog::info("session changed to {:016x}", session_.session_id().value_or(0));
+    if (work.event.session_changed) {
+      spdlog::info("session changed to {}", work.announce ? work.announce->model_name : std::string("?"));
       // The old model's final snapshot, before the rebuild starts over.
       if (rebuilder_.has_mesh() && changed_since_snapshot()) snapshot("session changed");
       base_at_.reset();
       complete_at_.reset();
     }
+    if (work.announce) announce_ = *work.announce;
     // The base snapshot is the bare base mesh, before the early vertices go in.
-    const auto applied = rebuilder_.apply(std::move(event), session_.announce(), [&] {
+    const auto applied = rebuilder_.apply(std::move(work.event), work.announce ? &*work.announce : nullptr, [&] {
       base_at_ = now;
-      const auto* a = session_.announce();
-      spdlog::info("base mesh of {} complete: {} vertices, {} faces; {} vertices to come", a->model_name,
-                   a->base_vertices, a->base_faces, a->stream_vertices);
+      ++session_serial_;
+      spdlog::info("base mesh of {} complete: {} vertices, {} faces; {} vertices to come", announce_.model_name,
+                   announce_.base_vertices, announce_.base_faces, announce_.stream_vertices);
       snapshot("base");
-      common::notify_status("building " + a->model_name);
+      common::notify_status("building " + announce_.model_name);
     });
     if (applied.complete) {
-      complete_at_ = now;
-      spdlog::info("model {} complete: {} vertices received, {} inserted", rebuilder_.model_name(),
-                   session_.vertices_received(), rebuilder_.engine()->stats().inserted);
+      complete_at_ = Clock::now();
+      spdlog::info("model {} complete: {} vertices inserted", rebuilder_.model_name(),
+                   rebuilder_.engine()->stats().inserted);
       if (changed_since_snapshot()) snapshot("complete");
       write_status();
     }
@@ -161,9 +226,16 @@ class Worker {
     return false;
   }
 
+  std::string state() const {
+    if (rebuilder_.complete()) return "complete";
+    if (rebuilder_.has_mesh()) return "building";
+    return std::string(to_string(intake_.view().state == SessionState::listening ? SessionState::listening
+                                                                                  : SessionState::base));
+  }
+
   bool changed_since_snapshot() const {
     if (!rebuilder_.has_mesh()) return false;
-    return !snapshot_of_ || snapshot_of_->first != session_.session_id().value_or(0) ||
+    return !snapshot_of_ || snapshot_of_->first != session_serial_ ||
            snapshot_of_->second != rebuilder_.vertices_applied();
   }
 
@@ -176,7 +248,7 @@ class Worker {
       return;
     }
     last_snapshot_ = *path;
-    snapshot_of_ = {session_.session_id().value_or(0), rebuilder_.vertices_applied()};
+    snapshot_of_ = {session_serial_, rebuilder_.vertices_applied()};
     spdlog::info("snapshot ({}): {} ({} vertices)", why, *path, rebuilder_.mesh().n_vertices());
   }
 
@@ -190,43 +262,43 @@ class Worker {
   }
 
   StatusReport report() const {
+    const SessionView view = intake_.view();
     StatusReport r;
-    const auto* a = session_.announce();
-    if (auto id = session_.session_id()) {
+    if (view.id) {
       char text[17];
-      std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(*id));
+      std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(*view.id));
       r.session = text;
     }
-    r.model = a ? a->model_name : std::string();
-    r.state = std::string(to_string(session_.state()));
+    r.model = view.model;
+    r.state = state();
     r.group = options_.group_text;
-    const auto& k = session_.counters();
+    const auto& k = view.counters;
     r.sessions = k.sessions;
-    r.vertices_received = session_.vertices_received();
-    r.vertices_total = a ? a->stream_vertices : 0;
+    r.vertices_received = view.vertices_received;
+    r.vertices_total = view.vertices_total;
     if (const auto* engine = rebuilder_.engine()) {
       r.vertices_inserted = engine->stats().inserted;
       r.mesh_vertices = engine->mesh().n_vertices();
       r.mesh_faces = engine->mesh().n_faces();
       r.memory_bytes = engine->memory_bytes();
     }
-    r.packets_received = k.packets_received;
+    r.packets_received = k.packets_received + view.queue_drops;
     r.packets_accepted = k.packets_accepted;
     r.packets_duplicate = k.packets_duplicate;
     r.packets_invalid = k.packets_invalid;
     r.packets_other_session = k.packets_other_session;
     r.packets_lost_estimate = k.packets_lost_estimate;
     r.packets_buffer_dropped = k.packets_buffer_dropped;
-    r.queue_drops = queue_.drops();
+    r.queue_drops = view.queue_drops;
     r.kernel_drops = receiver_.kernel_drops();
     r.snapshots_written = snapshots_.written();
     r.last_snapshot = last_snapshot_;
-    r.seconds_to_first_packet = since_start(first_packet_);
+    r.seconds_to_first_packet = since_start(view.first_packet);
     r.seconds_to_base = since_start(base_at_);
     r.seconds_to_complete = since_start(complete_at_);
     r.started_at = started_at_;
     r.updated_at = unix_now();
-    r.first_packet_at = unix_time(first_packet_);
+    r.first_packet_at = unix_time(view.first_packet);
     r.base_at = unix_time(base_at_);
     r.complete_at = unix_time(complete_at_);
     return r;
@@ -238,24 +310,27 @@ class Worker {
     if (status_.enabled() && !status_.write(r, &error)) spdlog::warn("status: {}", error);
     std::string line = r.state;
     if (!r.model.empty()) line += " " + r.model;
-    if (r.vertices_total > 0) line += ": " + std::to_string(r.vertices_received) + "/" + std::to_string(r.vertices_total) + " vertices";
+    if (r.vertices_total > 0)
+      line += ": " + std::to_string(r.vertices_received) + "/" + std::to_string(r.vertices_total) + " vertices";
     line += ", " + std::to_string(r.packets_received) + " packets (" + std::to_string(r.packets_invalid) + " invalid)";
     common::notify_status(line);
   }
 
   const ClientOptions& options_;
-  DatagramQueue& queue_;
+  WorkQueue& queue_;
+  const Intake& intake_;
   const Receiver& receiver_;
   Signals& signals_;
-  Session session_;
   Rebuilder rebuilder_;
   SnapshotWriter snapshots_;
   StatusWriter status_;
+  proto::Announce announce_;
   Clock::time_point start_;
   double started_at_ = 0;
   Clock::time_point next_status_, next_snapshot_;
-  std::optional<Clock::time_point> first_packet_, base_at_, complete_at_;
-  std::optional<std::pair<std::uint64_t, std::uint64_t>> snapshot_of_;  // session, vertices applied
+  std::optional<Clock::time_point> base_at_, complete_at_;
+  std::uint64_t session_serial_ = 0;  // one per base mesh built
+  std::optional<std::pair<std::uint64_t, std::uint64_t>> snapshot_of_;  // session serial, vertices applied
   std::string last_snapshot_;
 };
 
@@ -384,18 +459,23 @@ int run_client(const ClientOptions& options) {
   receiver_options.rcvbuf = options.rcvbuf;
   auto socket = common::open_receiver(io, options.group, receiver_options);
   force_receive_buffer(socket, options.rcvbuf);
-  DatagramQueue queue(options.queue);
-  Receiver receiver(std::move(socket), queue);
+  WorkQueue queue(options.queue);
+  SessionOptions session_options;
+  session_options.buffer_bytes = options.buffer_bytes;
+  Intake intake(session_options, queue);
+  Receiver receiver(std::move(socket), [&intake](std::span<const std::uint8_t> d) { intake.on_datagram(d); });
+  const auto start = Clock::now();
+  const double started_at = unix_now();
   receiver.start();
   spdlog::info("joined {}{}; receive buffer {} bytes", options.group_text,
                options.interface.empty() ? std::string() : " on " + options.interface, receiver.receive_buffer());
   common::notify_ready();
 
-  Worker worker(options, queue, receiver, flags);
+  Worker worker(options, queue, intake, receiver, flags);
   int exit_code = kExitOk;
   std::thread rebuild([&] {
     try {
-      exit_code = worker.run();
+      exit_code = worker.run(start, started_at);
     } catch (const std::exception& e) {
       spdlog::critical("rebuild thread: {}", e.what());
       exit_code = 1;

@@ -7,8 +7,8 @@
 
 namespace meshcast::client {
 
-Receiver::Receiver(asio::ip::udp::socket socket, DatagramQueue& queue)
-    : socket_(std::move(socket)), queue_(queue), buffers_(kBatch * kMaxDatagram) {
+Receiver::Receiver(asio::ip::udp::socket socket, DatagramSink sink)
+    : socket_(std::move(socket)), sink_(std::move(sink)), buffers_(kBatch * kMaxDatagram) {
   socket_.non_blocking(true);
   int one = 1;
   // The kernel then tells, with every datagram, how many it has dropped on this socket.
@@ -73,7 +73,7 @@ std::size_t Receiver::read_batch() {
     }
     const std::uint8_t* data = buffers_.data() + static_cast<std::size_t>(i) * kMaxDatagram;
     // A truncated datagram goes on as it is; the session counts it as invalid.
-    queue_.try_push(std::vector<std::uint8_t>(data, data + messages_[i].msg_len));
+    sink_(std::span<const std::uint8_t>(data, messages_[i].msg_len));
   }
   datagrams_.fetch_add(static_cast<std::uint64_t>(n), std::memory_order_relaxed);
   return static_cast<std::size_t>(n);

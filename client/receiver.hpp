@@ -1,26 +1,26 @@
-// The socket side of meshcast-client: reads datagrams off the joined multicast socket
-// in batches and hands them to the rebuild thread's bounded queue, never waiting on it.
+// The socket side of meshcast-client: reads datagrams off the joined multicast socket in
+// batches (recvmmsg) and hands each to a sink on the socket thread, which must not block.
 #pragma once
 
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <functional>
+#include <span>
 #include <vector>
 
 #include <sys/socket.h>
 
 #include <asio/ip/udp.hpp>
 
-#include "client/bounded_queue.hpp"
-
 namespace meshcast::client {
 
-using DatagramQueue = BoundedQueue<std::vector<std::uint8_t>>;
+using DatagramSink = std::function<void(std::span<const std::uint8_t>)>;
 
 // Reads with recvmmsg when the socket is readable; SO_RXQ_OVFL reports the kernel's drops.
 class Receiver {
  public:
-  Receiver(asio::ip::udp::socket socket, DatagramQueue& queue);
+  Receiver(asio::ip::udp::socket socket, DatagramSink sink);
 
   void start() { do_receive(); }
   void stop();
@@ -40,7 +40,7 @@ class Receiver {
   static constexpr std::size_t kMaxDatagram = 65536;
 
   asio::ip::udp::socket socket_;
-  DatagramQueue& queue_;
+  DatagramSink sink_;
   std::vector<std::uint8_t> buffers_;  // kBatch × kMaxDatagram
   std::array<mmsghdr, kBatch> messages_{};
   std::array<iovec, kBatch> iovecs_{};
