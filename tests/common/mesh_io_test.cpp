@@ -1,0 +1,140 @@
+// Guards mesh file IO: malformed input is one clear error (truncation, bad indices, NaN,
+// non-manifold, empty), clean-up is counted, and every write format reads back.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "common/mesh_io.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using meshcast::geometry::Mesh;
+using meshcast::geometry::MeshFormat;
+
+class MeshIo : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("meshcast_mesh_io_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const auto path = (dir_ / name).string();
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+  fs::path dir_;
+};
+
+const char* kSquare = "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2\n";
+
+TEST_F(MeshIo, ReadsAValidOff) {
+  const auto load = meshcast::geometry::read_mesh(write("square.off", kSquare));
+  ASSERT_TRUE(load.ok()) << load.error;
+  EXPECT_EQ(load.mesh.n_vertices(), 4u);
+  EXPECT_EQ(load.mesh.n_faces(), 2u);
+  EXPECT_EQ(load.dropped_isolated, 0u);
+  EXPECT_EQ(load.dropped_degenerate, 0u);
+}
+
+TEST_F(MeshIo, TriangulatesPolygons) {
+  const auto load = meshcast::geometry::read_mesh(write("quad.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n"));
+  ASSERT_TRUE(load.ok()) << load.error;
+  EXPECT_EQ(load.mesh.n_faces(), 2u);
+}
+
+TEST_F(MeshIo, RejectsTruncatedOff) {
+  for (const std::string& text : {std::string("OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3"),
+                                  std::string("OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n"), std::string("OFF\n4 2 0\n0 0 0\n1 0")}) {
+    const auto load = meshcast::geometry::read_mesh(write("truncated.off", text));
+    EXPECT_FALSE(load.ok());
+    EXPECT_NE(load.error.find("truncated"), std::string::npos) << load.error;
+    EXPECT_EQ(load.error.find('\n'), std::string::npos);
+  }
+}
+
+TEST_F(MeshIo, RejectsOutOfRangeIndex) {
+  const auto load = meshcast::geometry::read_mesh(
+      write("range.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 7\n"));
+  EXPECT_FALSE(load.ok());
+  EXPECT_NE(load.error.find("references vertex 7"), std::string::npos) << load.error;
+}
+
+TEST_F(MeshIo, RejectsNonFiniteCoordinates) {
+  for (const char* bad : {"nan", "inf", "-inf"}) {
+    const auto load = meshcast::geometry::read_mesh(write(
+        "nan.off", std::string("OFF\n4 2 0\n0 0 0\n1 ") + bad + " 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2\n"));
+    EXPECT_FALSE(load.ok());
+    EXPECT_NE(load.error.find("non-finite"), std::string::npos) << load.error;
+  }
+  // OBJ goes through OpenMesh's own parser: the check after reading catches it too.
+  const auto obj = meshcast::geometry::read_mesh(write("nan.obj", "v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n"));
+  EXPECT_FALSE(obj.ok());
+}
+
+TEST_F(MeshIo, RejectsNonManifoldFaces) {
+  // Three triangles on the edge (0, 1).
+  const auto load = meshcast::geometry::read_mesh(
+      write("fin.off", "OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0 0 1\n3 0 1 2\n3 1 0 3\n3 0 1 4\n"));
+  EXPECT_FALSE(load.ok());
+  EXPECT_NE(load.error.find("non-manifold"), std::string::npos) << load.error;
+}
+
+TEST_F(MeshIo, RejectsEmptyAndUnknown) {
+  EXPECT_FALSE(meshcast::geometry::read_mesh(write("empty.off", "")).ok());
+  EXPECT_FALSE(meshcast::geometry::read_mesh(write("nofaces.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n")).ok());
+  EXPECT_FALSE(meshcast::geometry::read_mesh(write("mesh.xyz", kSquare)).ok());
+  EXPECT_FALSE(meshcast::geometry::read_mesh((dir_ / "missing.off").string()).ok());
+  EXPECT_FALSE(meshcast::geometry::read_mesh(write("garbage.off", "hello world\n")).ok());
+}
+
+TEST_F(MeshIo, DropsIsolatedVerticesAndZeroAreaFaces) {
+  // Vertex 4 is unused; face (1, 4', 5) is a needle of zero area (5 lies on the line 1-6).
+  const auto load = meshcast::geometry::read_mesh(write(
+      "dirty.off", "OFF\n7 3 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n9 9 9\n2 0 0\n3 0 0\n3 0 1 2\n3 1 3 2\n3 1 5 6\n"));
+  ASSERT_TRUE(load.ok()) << load.error;
+  EXPECT_EQ(load.dropped_degenerate, 1u);
+  EXPECT_EQ(load.dropped_isolated, 3u);  // 4 never used; 5 and 6 only by the dropped face
+  EXPECT_EQ(load.mesh.n_vertices(), 4u);
+  EXPECT_EQ(load.mesh.n_faces(), 2u);
+}
+
+TEST_F(MeshIo, FormatNames) {
+  EXPECT_EQ(meshcast::geometry::parse_mesh_format("ply"), MeshFormat::ply);
+  EXPECT_EQ(meshcast::geometry::parse_mesh_format(".OBJ"), MeshFormat::obj);
+  EXPECT_EQ(meshcast::geometry::parse_mesh_format("off"), MeshFormat::off);
+  EXPECT_EQ(meshcast::geometry::parse_mesh_format("stl"), MeshFormat::stl);
+  EXPECT_FALSE(meshcast::geometry::parse_mesh_format("vrml"));
+  EXPECT_STREQ(meshcast::geometry::extension(MeshFormat::ply), "ply");
+}
+
+TEST_F(MeshIo, EveryFormatRoundTrips) {
+  const auto model = meshcast::geometry::read_mesh(std::string(MESHCAST_TEST_DATA) + "/elephant.off");
+  ASSERT_TRUE(model.ok()) << model.error;
+  for (auto format : {MeshFormat::ply, MeshFormat::obj, MeshFormat::off, MeshFormat::stl}) {
+    // Written under a temporary name, as a snapshot writer would, then renamed.
+    const auto temp = (dir_ / "snapshot.tmp").string();
+    const auto path = (dir_ / (std::string("snapshot.") + meshcast::geometry::extension(format))).string();
+    std::string error;
+    ASSERT_TRUE(meshcast::geometry::write_mesh(model.mesh, temp, format, &error)) << error;
+    fs::rename(temp, path);
+    const auto back = meshcast::geometry::read_mesh(path);
+    ASSERT_TRUE(back.ok()) << back.error;
+    EXPECT_EQ(back.mesh.n_vertices(), model.mesh.n_vertices()) << path;
+    EXPECT_EQ(back.mesh.n_faces(), model.mesh.n_faces()) << path;
+    if (format != MeshFormat::stl) {  // STL merges vertices by position and may reorder them
+      for (auto v : model.mesh.vertices())
+        EXPECT_LT((model.mesh.point(v) - back.mesh.point(v)).norm(), 1e-6) << path;
+    }
+  }
+  std::string error;
+  EXPECT_FALSE(meshcast::geometry::write_mesh(model.mesh, (dir_ / "no/such/dir/x.ply").string(), MeshFormat::ply, &error));
+  EXPECT_FALSE(error.empty());
+}
+
+}  // namespace

@@ -1,0 +1,162 @@
+// Guards the meshcast-prep command line: malformed input exits 2 with one line and writes
+// nothing; a good run writes a decodable .mcs and prints the JSON summary; --inspect reads it.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "proto/stream_file.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ToolRun {
+  int code = -1;
+  std::string out, err;
+};
+
+class PrepCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("meshcast_prep_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string write(const std::string& name, const std::string& text) {
+    const auto path = (dir_ / name).string();
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+  static std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  }
+  ToolRun prep(const std::string& args) {
+    const auto out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string command = std::string(MESHCAST_BIN_DIR) + "/meshcast-prep " + args + " >" + out.string() +
+                                " 2>" + err.string();
+    const int status = std::system(command.c_str());
+    ToolRun run;
+    run.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    run.out = slurp(out);
+    run.err = slurp(err);
+    fs::remove(out);
+    fs::remove(err);
+    return run;
+  }
+  // Nothing but the inputs the test wrote: no output, no temporary file.
+  std::size_t files() const {
+    std::size_t n = 0;
+    for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir_)) ++n;
+    return n;
+  }
+  fs::path dir_;
+};
+
+TEST_F(PrepCli, MalformedInputExits2AndWritesNothing) {
+  const std::string good_header = "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n";
+  const struct {
+    const char* name;
+    std::string text;
+  } cases[] = {
+      {"truncated.off", good_header + "3 0 1 2\n3 1 3"},
+      {"truncated_vertices.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n"},
+      {"range.off", good_header + "3 0 1 2\n3 1 3 9\n"},
+      {"negative.off", good_header + "3 0 1 2\n3 1 -3 2\n"},
+      {"nan.off", "OFF\n4 2 0\n0 0 0\n1 nan 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2\n"},
+      {"nonmanifold.off", "OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0 0 1\n3 0 1 2\n3 1 0 3\n3 0 1 4\n"},
+      {"empty.off", ""},
+      {"notamesh.ply", "hello\n"},
+  };
+  for (const auto& c : cases) {
+    const auto input = write(c.name, c.text);
+    const std::size_t before = files();
+    const auto run = prep(input + " -o " + (dir_ / "out.mcs").string());
+    EXPECT_EQ(run.code, 2) << c.name << ": " << run.err;
+    EXPECT_FALSE(fs::exists(dir_ / "out.mcs")) << c.name;
+    EXPECT_EQ(files(), before) << c.name << ": a temporary file was left behind";
+    EXPECT_TRUE(run.out.empty()) << c.name;
+    // One clear line naming the file.
+    EXPECT_NE(run.err.find(c.name), std::string::npos) << run.err;
+    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+    fs::remove(input);
+  }
+}
+
+TEST_F(PrepCli, BadUsageExits2) {
+  const auto model = std::string(MESHCAST_TEST_DATA) + "/joint.off";
+  EXPECT_EQ(prep("").code, 2);
+  EXPECT_EQ(prep(model).code, 2);  // no -o
+  EXPECT_EQ(prep(model + " -o " + (dir_ / "a.mcs").string() + " --quant-bits 40").code, 2);
+  EXPECT_EQ(prep(model + " -o " + (dir_ / "a.mcs").string() + " --feature-angle -3").code, 2);
+  EXPECT_EQ(prep(model + " -o " + (dir_ / "a.mcs").string() + " --no-such-option").code, 2);
+  EXPECT_EQ(prep(model + " -o " + (dir_ / "no/such/dir/a.mcs").string()).code, 2);
+  EXPECT_EQ(files(), 0u);
+  EXPECT_EQ(prep("--inspect " + model).code, 2);
+  const auto help = prep("--help");
+  EXPECT_EQ(help.code, 0);
+  EXPECT_NE(help.out.find("--base-faces"), std::string::npos);
+}
+
+TEST_F(PrepCli, WritesStreamAndSummary) {
+  const auto out = (dir_ / "elephant.mcs").string();
+  const auto run = prep(std::string(MESHCAST_TEST_DATA) + "/elephant.off -o " + out + " --base-faces 600 --log-level warn");
+  ASSERT_EQ(run.code, 0) << run.err;
+  const auto summary = nlohmann::json::parse(run.out);
+  for (const char* key : {"input_vertices", "input_faces", "base_vertices", "base_faces", "stream_vertices",
+                          "feature_edges", "seconds"})
+    EXPECT_TRUE(summary.contains(key)) << key;
+  EXPECT_EQ(summary["input_vertices"].get<std::size_t>(),
+            summary["base_vertices"].get<std::size_t>() + summary["stream_vertices"].get<std::size_t>());
+  EXPECT_LE(summary["base_faces"].get<std::size_t>(), 600u);
+
+  const std::string bytes = slurp(out);
+  const auto stream = meshcast::proto::decode_stream_file(
+      std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+  ASSERT_TRUE(stream.ok());
+  EXPECT_EQ(stream->model_name, "elephant");
+  EXPECT_EQ(stream->base.faces.size(), summary["base_faces"].get<std::size_t>());
+  EXPECT_EQ(stream->vertices.size(), summary["stream_vertices"].get<std::size_t>());
+  EXPECT_EQ(stream->chunk_size, stream->base.positions.size());
+  EXPECT_EQ(files(), 1u);
+
+  // Same input and options: byte-identical file.
+  const auto again = prep(std::string(MESHCAST_TEST_DATA) + "/elephant.off -o " + (dir_ / "again.mcs").string() +
+                          " --base-faces 600 --log-level warn");
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(slurp(dir_ / "again.mcs"), bytes);
+
+  const auto inspect = prep("--inspect " + out);
+  EXPECT_EQ(inspect.code, 0) << inspect.err;
+  EXPECT_NE(inspect.out.find("elephant"), std::string::npos);
+  EXPECT_NE(inspect.out.find(std::to_string(stream->vertices.size())), std::string::npos);
+}
+
+TEST_F(PrepCli, ReadsOptionsFromConfigFile) {
+  const auto config = write("prep.ini", "base-faces = 300\nchunk-size = 100\nquant-bits = 12\n");
+  const auto out = (dir_ / "joint.mcs").string();
+  const auto run = prep(std::string(MESHCAST_TEST_DATA) + "/mech-holes-shark.off -o " + out + " --config " + config +
+                        " --log-level off");
+  ASSERT_EQ(run.code, 0) << run.err;
+  const std::string bytes = slurp(out);
+  const auto stream = meshcast::proto::decode_stream_file(
+      std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+  ASSERT_TRUE(stream.ok());
+  EXPECT_EQ(stream->chunk_size, 100u);
+  EXPECT_EQ(stream->quant_bits, 12);
+  EXPECT_LE(stream->base.faces.size(), 300u);
+}
+
+}  // namespace
