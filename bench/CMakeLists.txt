@@ -7,3 +7,14 @@ target_link_libraries(bench_server PRIVATE meshcast_server)
 add_executable(bench_prep ${CMAKE_CURRENT_SOURCE_DIR}/prep.cpp)
 target_link_libraries(bench_prep PRIVATE meshcast_server)
 target_compile_definitions(bench_prep PRIVATE MESHCAST_TEST_DATA="${CMAKE_BINARY_DIR}/test-data")
+# bench_client: meshcast-client keeping up with meshcast-server at 100 Mbit/s on loopback, 1.66M vertices (issue 6).
+add_executable(bench_client ${CMAKE_CURRENT_SOURCE_DIR}/client.cpp)
+target_link_libraries(bench_client PRIVATE meshcast_server)
+target_compile_definitions(bench_client PRIVATE MESHCAST_TEST_DATA="${CMAKE_BINARY_DIR}/test-data"
+                           MESHCAST_BIN_DIR="${CMAKE_BINARY_DIR}/bin" MESHCAST_BUILD_DIR="${CMAKE_BINARY_DIR}")
+
+# bench_rebuild: insertions/s and bytes/vertex of the rebuild engine beside the bare-split floor and
+# CGAL's Advancing Front peer (header-only, benchmark-only), incl. a 1.66M-vertex Loop-subdivided fandisk (issue 4).
+add_executable(bench_rebuild ${CMAKE_CURRENT_SOURCE_DIR}/rebuild.cpp)
+target_link_libraries(bench_rebuild PRIVATE meshcast_client meshcast_server)
+target_compile_definitions(bench_rebuild PRIVATE MESHCAST_TEST_DATA="${CMAKE_BINARY_DIR}/test-data")
