@@ -175,6 +175,10 @@ InsertResult RebuildEngine::insert_feature(const Point& p) {
   if (!hit) return insert_normal(p);
   if (coincides(p, mesh_.from_vertex_handle(hit->halfedge)) || coincides(p, mesh_.to_vertex_handle(hit->halfedge)))
     return InsertResult::coincident;
+  // The nearest feature edge may be far from a point that sits on some other vertex.
+  if (const auto face = grid_.nearest_face(mesh_, p))
+    for (auto v : geometry::face_corners(mesh_, face->face))
+      if (coincides(p, v)) return InsertResult::coincident;
   if (try_edge_split(mesh_.edge_handle(hit->halfedge), p)) {
     ++stats_.feature_splits;
     return InsertResult::inserted;
@@ -251,7 +255,7 @@ void RebuildEngine::restore_normal_form() {
   };
   for (std::size_t next = 0; next < queue_.size(); ++next) {
     const auto e = queue_[next];
-    if (mesh_.status(e).feature() || mesh_.is_boundary(e) || !mesh_.is_flip_ok(e)) continue;
+    if (mesh_.status(e).feature() || mesh_.is_boundary(e)) continue;
     const auto h0 = mesh_.halfedge_handle(e, 0), h1 = mesh_.halfedge_handle(e, 1);
     const auto h0n = mesh_.next_halfedge_handle(h0), h0p = mesh_.next_halfedge_handle(h0n);
     const auto h1n = mesh_.next_halfedge_handle(h1), h1p = mesh_.next_halfedge_handle(h1n);
@@ -262,7 +266,10 @@ void RebuildEngine::restore_normal_form() {
     q.d = mesh_.point(mesh_.to_vertex_handle(h1n));
     // Sides c-a, b-c, a-d, d-b.
     q.outer = {outer(h0p), outer(h0n), outer(h1n), outer(h1p)};
-    if (!geometry::flip_criterion(q, params_)) continue;
+    // The topological test (no duplicate edge c-d) walks a vertex ring: do it last.
+    if (mesh_.to_vertex_handle(h0n) == mesh_.to_vertex_handle(h1n) || !geometry::flip_criterion(q, params_) ||
+        !mesh_.is_flip_ok(e))
+      continue;
     if (flips >= params_.flip_budget) {
       ++stats_.budget_exhausted;
       break;

@@ -7,22 +7,71 @@ namespace meshcast::geometry {
 
 namespace {
 
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
-
-// The four triangles' cross products: current (a,b,c), (b,a,d); flipped (a,d,c), (d,b,c).
-struct Crosses {
-  Point abc, bad, adc, dbc;
-};
-
-Crosses crosses(const FlipQuad& q) {
-  return {(q.b - q.a) % (q.c - q.a), (q.a - q.b) % (q.d - q.b), (q.d - q.a) % (q.c - q.a), (q.b - q.d) % (q.c - q.d)};
-}
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = 180.0 / kPi;
 
 double angle_deg(const Point& u, const Point& v) {
   const double s = (u % v).norm(), c = u | v;
   if (s == 0 && c == 0) return 0;
   return std::atan2(s, c) * kDeg;
 }
+
+Point unit(const Point& v) {
+  const double n = v.norm();
+  return n > 0 ? v / n : Point(0, 0, 0);
+}
+
+// Largest cosine of the three interior angles: the smallest angle has the largest cosine.
+double max_corner_cos(const Point& a, const Point& b, const Point& c) {
+  const Point ab = unit(b - a), bc = unit(c - b), ca = unit(a - c);
+  return std::max({-(ab | ca), -(bc | ab), -(ca | bc)});
+}
+
+// Everything the rules look at, computed once per quad. Angles are compared through their
+// cosines (monotonic on [0°, 180°]), so the hot path needs no trigonometry.
+struct QuadGeometry {
+  const FlipQuad& q;
+  Point abc, bad, adc, dbc;      // cross products: current (a,b,c), (b,a,d); flipped (a,d,c), (d,b,c)
+  Point n_abc, n_bad, n_adc, n_dbc;  // their unit normals
+
+  explicit QuadGeometry(const FlipQuad& quad)
+      : q(quad),
+        abc((q.b - q.a) % (q.c - q.a)),
+        bad((q.a - q.b) % (q.d - q.b)),
+        adc((q.d - q.a) % (q.c - q.a)),
+        dbc((q.b - q.d) % (q.c - q.d)),
+        n_abc(unit(abc)),
+        n_bad(unit(bad)),
+        n_adc(unit(adc)),
+        n_dbc(unit(dbc)) {}
+
+  double crease_cos(bool flipped) const { return flipped ? (n_adc | n_dbc) : (n_abc | n_bad); }
+  double ratio(bool flipped) const { return flipped ? area_ratio(adc, dbc) : area_ratio(abc, bad); }
+  double min_angle_cos(bool flipped) const {
+    return flipped ? std::max(max_corner_cos(q.a, q.d, q.c), max_corner_cos(q.d, q.b, q.c))
+                   : std::max(max_corner_cos(q.a, q.b, q.c), max_corner_cos(q.b, q.a, q.d));
+  }
+  // Sides c-a, b-c, a-d, d-b belong to these inner triangles before and after the flip.
+  const Point& inner(int side, bool flipped) const {
+    static constexpr bool first_now[4] = {true, true, false, false};
+    static constexpr bool first_flipped[4] = {true, false, true, false};
+    if (flipped) return first_flipped[side] ? n_adc : n_dbc;
+    return first_now[side] ? n_abc : n_bad;
+  }
+  // Chord |u - v| of two unit normals: the angle θ satisfies chord ≤ θ ≤ (π/2) chord.
+  double chord_sum(bool flipped) const {
+    double sum = 0;
+    for (int i = 0; i < 4; ++i)
+      if (q.outer[i].sqrnorm() > 0) sum += (inner(i, flipped) - q.outer[i]).norm();
+    return sum;
+  }
+  double variation_deg(bool flipped) const {
+    double sum = 0;
+    for (int i = 0; i < 4; ++i)
+      if (q.outer[i].sqrnorm() > 0) sum += std::acos(std::clamp(inner(i, flipped) | q.outer[i], -1.0, 1.0));
+    return sum * kDeg;
+  }
+};
 
 // Threshold rule on a value where larger is worse.
 FlipDecision larger_is_worse(double now, double after, double threshold) {
@@ -31,6 +80,45 @@ FlipDecision larger_is_worse(double now, double after, double threshold) {
   if (!bad_now && bad_after) return FlipDecision::keep;
   if (bad_now && bad_after) return after < now ? FlipDecision::flip : FlipDecision::keep;
   return FlipDecision::undecided;
+}
+
+FlipDecision area_rule(const QuadGeometry& g, double min_ratio) {
+  // A larger ratio is better: negate so the shared rule applies.
+  return larger_is_worse(-g.ratio(false), -g.ratio(true), -min_ratio);
+}
+
+FlipDecision crease_rule_of(const QuadGeometry& g, double max_crease_deg) {
+  // The angle grows as its cosine falls.
+  return larger_is_worse(-g.crease_cos(false), -g.crease_cos(true), -std::cos(max_crease_deg / kDeg));
+}
+
+FlipDecision variation_rule(const QuadGeometry& g, double max_variation_deg) {
+  const double limit = max_variation_deg / kDeg;
+  // Both configurations surely below the threshold: the common, smooth case needs no acos.
+  if (kPi / 2 * g.chord_sum(false) <= limit && kPi / 2 * g.chord_sum(true) <= limit) return FlipDecision::undecided;
+  return larger_is_worse(g.variation_deg(false), g.variation_deg(true), max_variation_deg);
+}
+
+FlipDecision min_angle_rule_of(const QuadGeometry& g, double max_crease_deg) {
+  const double flat = std::cos(max_crease_deg / kDeg);
+  if (!(g.crease_cos(false) > flat) || !(g.crease_cos(true) > flat)) return FlipDecision::keep;
+  // A margin keeps co-circular quads from flipping back and forth.
+  return g.min_angle_cos(true) < g.min_angle_cos(false) - 1e-12 ? FlipDecision::flip : FlipDecision::keep;
+}
+
+bool valid(const QuadGeometry& g) {
+  const Point mean = g.abc + g.bad;
+  const double scale = (g.abc.norm() + g.bad.norm()) * mean.norm();
+  // Each new triangle must keep a positive share of the quad's projected area: this rules
+  // out fold-overs (non-convex quads) and zero-area triangles at once.
+  constexpr double kMinShare = 1e-8;
+  if (!((g.adc | mean) > kMinShare * scale) || !((g.dbc | mean) > kMinShare * scale)) return false;
+  // And a genuine area of its own, against its longest side (a sliver of zero height is not a triangle).
+  auto solid = [](const Point& cross, const Point& u, const Point& v, const Point& w) {
+    const double longest = std::max({(v - u).sqrnorm(), (w - v).sqrnorm(), (u - w).sqrnorm()});
+    return cross.norm() > 1e-10 * longest;
+  };
+  return solid(g.adc, g.q.a, g.q.d, g.q.c) && solid(g.dbc, g.q.d, g.q.b, g.q.c);
 }
 
 }  // namespace
@@ -43,72 +131,36 @@ double area_ratio(const Point& cross1, const Point& cross2) {
 
 double crease_angle_deg(const Point& n1, const Point& n2) { return angle_deg(n1, n2); }
 
-double normal_variation_deg(const FlipQuad& q, bool flipped) {
-  const Crosses x = crosses(q);
-  // Sides c-a, b-c, a-d, d-b belong to these inner triangles before and after the flip.
-  const Point* inner_now[4] = {&x.abc, &x.abc, &x.bad, &x.bad};
-  const Point* inner_flipped[4] = {&x.adc, &x.dbc, &x.adc, &x.dbc};
-  double sum = 0;
-  for (int i = 0; i < 4; ++i) {
-    if (q.outer[i].sqrnorm() == 0) continue;
-    sum += angle_deg(flipped ? *inner_flipped[i] : *inner_now[i], q.outer[i]);
-  }
-  return sum;
-}
+double normal_variation_deg(const FlipQuad& q, bool flipped) { return QuadGeometry(q).variation_deg(flipped); }
 
 double min_angle_deg(const FlipQuad& q, bool flipped) {
-  auto tri_min = [](const Point& a, const Point& b, const Point& c) {
-    return std::min({angle_deg(b - a, c - a), angle_deg(c - b, a - b), angle_deg(a - c, b - c)});
-  };
-  if (flipped) return std::min(tri_min(q.a, q.d, q.c), tri_min(q.d, q.b, q.c));
-  return std::min(tri_min(q.a, q.b, q.c), tri_min(q.b, q.a, q.d));
+  return std::acos(std::clamp(QuadGeometry(q).min_angle_cos(flipped), -1.0, 1.0)) * kDeg;
 }
 
-bool flip_is_valid(const FlipQuad& q) {
-  const Crosses x = crosses(q);
-  const Point mean = x.abc + x.bad;
-  const double scale = (x.abc.norm() + x.bad.norm()) * mean.norm();
-  // Each new triangle must keep a positive share of the quad's projected area: this rules
-  // out fold-overs (non-convex quads) and zero-area triangles at once.
-  constexpr double kMinShare = 1e-8;
-  if (!((x.adc | mean) > kMinShare * scale) || !((x.dbc | mean) > kMinShare * scale)) return false;
-  // And a genuine area of its own, against its longest side (a sliver of zero height is not a triangle).
-  auto solid = [](const Point& cross, const Point& u, const Point& v, const Point& w) {
-    const double longest = std::max({(v - u).sqrnorm(), (w - v).sqrnorm(), (u - w).sqrnorm()});
-    return cross.norm() > 1e-10 * longest;
-  };
-  return solid(x.adc, q.a, q.d, q.c) && solid(x.dbc, q.d, q.b, q.c);
-}
+bool flip_is_valid(const FlipQuad& q) { return valid(QuadGeometry(q)); }
 
-FlipDecision area_ratio_rule(const FlipQuad& q, double min_ratio) {
-  const Crosses x = crosses(q);
-  // Larger ratio is better: negate so the shared rule applies.
-  return larger_is_worse(-area_ratio(x.abc, x.bad), -area_ratio(x.adc, x.dbc), -min_ratio);
-}
+FlipDecision area_ratio_rule(const FlipQuad& q, double min_ratio) { return area_rule(QuadGeometry(q), min_ratio); }
 
 FlipDecision crease_rule(const FlipQuad& q, double max_crease_deg) {
-  const Crosses x = crosses(q);
-  return larger_is_worse(angle_deg(x.abc, x.bad), angle_deg(x.adc, x.dbc), max_crease_deg);
+  return crease_rule_of(QuadGeometry(q), max_crease_deg);
 }
 
 FlipDecision normal_variation_rule(const FlipQuad& q, double max_variation_deg) {
-  return larger_is_worse(normal_variation_deg(q, false), normal_variation_deg(q, true), max_variation_deg);
+  return variation_rule(QuadGeometry(q), max_variation_deg);
 }
 
 FlipDecision min_angle_rule(const FlipQuad& q, double max_crease_deg) {
-  const Crosses x = crosses(q);
-  if (angle_deg(x.abc, x.bad) >= max_crease_deg || angle_deg(x.adc, x.dbc) >= max_crease_deg) return FlipDecision::keep;
-  // A margin keeps co-circular quads from flipping back and forth.
-  return min_angle_deg(q, true) > min_angle_deg(q, false) + 1e-9 ? FlipDecision::flip : FlipDecision::keep;
+  return min_angle_rule_of(QuadGeometry(q), max_crease_deg);
 }
 
 bool flip_criterion(const FlipQuad& q, const proto::FlipParams& params) {
-  if (!flip_is_valid(q)) return false;
-  for (auto decision : {area_ratio_rule(q, params.area_ratio), crease_rule(q, params.crease_deg),
-                        normal_variation_rule(q, params.normal_variation_deg)}) {
-    if (decision != FlipDecision::undecided) return decision == FlipDecision::flip;
-  }
-  return min_angle_rule(q, params.min_angle_max_crease_deg) == FlipDecision::flip;
+  const QuadGeometry g(q);
+  if (!valid(g)) return false;
+  FlipDecision d = area_rule(g, params.area_ratio);
+  if (d == FlipDecision::undecided) d = crease_rule_of(g, params.crease_deg);
+  if (d == FlipDecision::undecided) d = variation_rule(g, params.normal_variation_deg);
+  if (d == FlipDecision::undecided) d = min_angle_rule_of(g, params.min_angle_max_crease_deg);
+  return d == FlipDecision::flip;
 }
 
 }  // namespace meshcast::geometry

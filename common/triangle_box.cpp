@@ -43,4 +43,35 @@ bool triangle_box_overlap(const Point& center, const Point& half, const Point& a
   return true;
 }
 
+TriangleBoxTester::TriangleBoxTester(const Point& half, const Point& a, const Point& b, const Point& c) {
+  auto add = [&](const Point& axis) {
+    const double p0 = axis | a, p1 = axis | b, p2 = axis | c;
+    axis_[axes_] = axis;
+    lo_[axes_] = std::min({p0, p1, p2});
+    hi_[axes_] = std::max({p0, p1, p2});
+    radius_[axes_] = half[0] * std::abs(axis[0]) + half[1] * std::abs(axis[1]) + half[2] * std::abs(axis[2]);
+    ++axes_;
+  };
+  add(Point(1, 0, 0));
+  add(Point(0, 1, 0));
+  add(Point(0, 0, 1));
+  const Point e0 = b - a, e1 = c - b, e2 = a - c;
+  const Point n = e0 % e1;
+  if (n.sqrnorm() > 1e-24 * e0.sqrnorm() * e1.sqrnorm()) add(n);  // as above: skip a noise normal
+  for (const Point* e : {&e0, &e1, &e2}) {
+    const Point& d = *e;
+    add(Point(0, -d[2], d[1]));
+    add(Point(d[2], 0, -d[0]));
+    add(Point(-d[1], d[0], 0));
+  }
+}
+
+bool TriangleBoxTester::overlaps(const Point& center) const {
+  for (int i = 0; i < axes_; ++i) {
+    const double pc = axis_[i] | center;
+    if (lo_[i] - pc > radius_[i] || hi_[i] - pc < -radius_[i]) return false;
+  }
+  return true;
+}
+
 }  // namespace meshcast::geometry

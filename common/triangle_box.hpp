@@ -11,4 +11,17 @@ namespace meshcast::geometry {
 // the plane axis is skipped for slivers whose normal is rounding noise (conservative).
 bool triangle_box_overlap(const Point& center, const Point& half, const Point& a, const Point& b, const Point& c);
 
+// The same test for one triangle against many boxes of one size (a voxel grid's cells):
+// the triangle's projections on the 13 axes are computed once, each box costs a few products.
+class TriangleBoxTester {
+ public:
+  TriangleBoxTester(const Point& half, const Point& a, const Point& b, const Point& c);
+  bool overlaps(const Point& center) const;
+
+ private:
+  int axes_ = 0;
+  Point axis_[13];
+  double lo_[13], hi_[13], radius_[13];
+};
+
 }  // namespace meshcast::geometry

@@ -127,14 +127,14 @@ void VoxelGrid::for_each_voxel_of(const Point& a, const Point& b, const Point& c
   }
   // A hair of slack makes the test conservative; add and remove see the same answer.
   const double half_len = 0.5 * cell_ * (1 + 1e-9);
-  const Point half(half_len, half_len, half_len);
+  const TriangleBoxTester tester(Point(half_len, half_len, half_len), a, b, c);
   bool any = false;
   for (int z = l[2]; z <= h[2]; ++z)
     for (int y = l[1]; y <= h[1]; ++y)
       for (int x = l[0]; x <= h[0]; ++x) {
         const Point center(origin_[0] + (x + 0.5) * cell_, origin_[1] + (y + 0.5) * cell_,
                            origin_[2] + (z + 0.5) * cell_);
-        if (triangle_box_overlap(center, half, a, b, c)) {
+        if (tester.overlaps(center)) {
           visit(index(x, y, z));
           any = true;
         }

@@ -36,7 +36,7 @@ std::array<Mesh::VertexHandle, 3> face_corners(const Mesh& mesh, Mesh::FaceHandl
 // kMaxVoxelsPerFace · F (and 2^27) by growing h, which bounds the grid's memory per face.
 class VoxelGrid {
  public:
-  static constexpr double kFaceAreasPerVoxel = 6.0;
+  static constexpr double kFaceAreasPerVoxel = 20.0;
   static constexpr double kMaxVoxelsPerFace = 2.0;
 
   VoxelGrid() = default;

@@ -28,13 +28,29 @@ struct QuantizedPoint {
 };
 
 // Thresholds of the combined flip criterion (§3.3.2). The server announces them
-// so that every client rebuilds the same normal form. Defaults: common/flip_criterion.
+// so that every client rebuilds the same normal form. Defaults were measured by lossless
+// rebuilds of fandisk, elephant and bunny00 (common/flip_criterion, bench/rebuild).
 struct FlipParams {
-  float area_ratio = 0.05f;          // flip at once if the smaller/larger area ratio is below this
-  float crease_deg = 45.0f;          // flip at once if the crease angle exceeds this (degrees)
-  float normal_variation_deg = 60.0f;  // flip at once if the normal variation exceeds this (degrees)
-  float min_angle_max_crease_deg = 10.0f;  // min-angle flips only where both creases are below this
-  std::uint32_t flip_budget = 64;    // flips per insertion, guarantees termination
+  // Flip at once if the smaller/larger area ratio is below this: removes slivers beside big
+  // triangles. 0.05 beat 0.02 and 0.1 (0.1 doubled bunny00's RMS by flipping good pairs).
+  float area_ratio = 0.05f;
+  // Flip at once if the crease angle (degrees) exceeds this and the flip lowers it: the
+  // crease-driven flips that put edges along ridges, essential as the prototype found.
+  // Lossless elephant: 45° gave Hausdorff 1.43% / RMS 0.068%, 30° 1.49% / 0.049%, 25°
+  // 0.86% / 0.024%; fandisk RMS 0.0049% at 45°, 0.00054% at 25-30°; 20° is no better.
+  float crease_deg = 25.0f;
+  // Flip at once if the normal variation (sum of creases to the 4 outer triangles, degrees)
+  // exceeds this: removes ripples. 90° beat 60° (60° fights the crease rule on curved parts:
+  // elephant RMS +15%) and 120° (ripples stay: elephant Hausdorff 1.5%).
+  float normal_variation_deg = 90.0f;
+  // Min-angle flips only where the crease is below this both before and after the flip, so
+  // they never cross a crease (the prototype's main error). With the crease rule above
+  // deciding every configuration past 25°, a stricter gate (10°) only left skinny triangles
+  // on gently curved parts: fandisk RMS 8× and elephant RMS +20% worse. So the gate sits at
+  // the crease threshold: every flat-enough configuration is the min-angle rule's.
+  float min_angle_max_crease_deg = 25.0f;
+  // Flips per insertion: guarantees termination; lossless rebuilds reach 64 on < 0.01% of insertions.
+  std::uint32_t flip_budget = 64;
   bool operator==(const FlipParams&) const = default;
 };
 

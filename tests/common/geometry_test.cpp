@@ -161,3 +161,17 @@ TEST(PointDistance, SegmentAgainstDenseSamples) {
   EXPECT_DOUBLE_EQ(zero.squared_distance, 1.0);
   EXPECT_EQ(zero.t, 0);
 }
+
+TEST(TriangleBox, TesterAgreesWithTheFunction) {
+  std::mt19937 rng(13);
+  const Point half(0.25, 0.25, 0.25);
+  for (int i = 0; i < 2000; ++i) {
+    const Point a = random_point(rng, -1, 1), b = random_point(rng, -1, 1);
+    const Point c = i % 4 == 0 ? a + (b - a) * 0.5 : random_point(rng, -1, 1);
+    const meshcast::geometry::TriangleBoxTester tester(half, a, b, c);
+    for (int k = 0; k < 50; ++k) {
+      const Point center = random_point(rng, -1.2, 1.2);
+      ASSERT_EQ(tester.overlaps(center), triangle_box_overlap(center, half, a, b, c));
+    }
+  }
+}

@@ -1,0 +1,197 @@
+// bench/rebuild: the rebuild engine's insertions per second and peak memory per vertex on real
+// models and a >= 1M-vertex stream (Loop-subdivided fandisk), beside the floor (bare OpenMesh
+// 1-to-3 splits) and the unhinted peer (CGAL Advancing Front Surface Reconstruction) on the
+// same received points, at 0% and 50% loss. Prints one table with the targets.
+#include <CGAL/Advancing_front_surface_reconstruction.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <time.h>
+
+#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "client/rebuild_engine.hpp"
+#include "common/base_mesh.hpp"
+#include "common/mesh_io.hpp"
+#include "common/surface_distance.hpp"
+#include "proto/quantizer.hpp"
+#include "proto/vertex_packet.hpp"
+#include "server/decompose/decomposer.hpp"
+
+using namespace meshcast;
+using geometry::Mesh;
+using geometry::Point;
+
+namespace {
+
+double cpu_seconds() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+// Resident memory (kB): current, and the peak since reset_peak().
+long status_kb(const char* key) {
+  std::ifstream in("/proc/self/status");
+  std::string k;
+  long v = 0;
+  while (in >> k) {
+    if (k == key) {
+      in >> v;
+      return v;
+    }
+    std::getline(in, k);
+  }
+  return 0;
+}
+void reset_peak() { std::ofstream("/proc/self/clear_refs") << "5"; }
+
+struct Received {
+  std::vector<client::StreamPoint> points;  // stream vertices that arrived, in arrival order
+};
+
+Received receive(const proto::Stream& s, double loss, unsigned seed) {
+  const proto::Quantizer q(s.box, s.quant_bits);
+  const std::size_t per = proto::vertices_per_packet(1200, s.quant_bits);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  Received r;
+  for (std::size_t i = 0; i < s.vertices.size(); i += per) {
+    if (u(rng) < loss) continue;
+    for (std::size_t k = i; k < std::min(i + per, s.vertices.size()); ++k) {
+      const auto p = q.dequantize(s.vertices[k].position);
+      r.points.push_back({Point(p[0], p[1], p[2]), s.vertices[k].feature});
+    }
+  }
+  return r;
+}
+
+struct EngineRun {
+  double seconds = 0, bytes_per_vertex = 0, reported_bytes_per_vertex = 0;
+  std::size_t inserted = 0;
+  Mesh mesh;
+};
+
+EngineRun run_engine(const proto::Stream& s, const Received& r) {
+  const proto::Quantizer q(s.box, s.quant_bits);
+  Mesh base = geometry::to_mesh(s.base, q);
+  const std::size_t per = proto::vertices_per_packet(1200, s.quant_bits);
+  reset_peak();
+  const long before = status_kb("VmRSS:");
+  EngineRun run;
+  const double t0 = cpu_seconds();
+  client::RebuildEngine engine(std::move(base), s.box, s.flip, s.base.positions.size() + s.vertices.size());
+  for (std::size_t i = 0; i < r.points.size(); i += per)
+    engine.insert_batch(std::span(r.points).subspan(i, std::min(per, r.points.size() - i)));
+  run.seconds = cpu_seconds() - t0;
+  run.inserted = engine.stats().inserted;
+  const double nv = static_cast<double>(engine.mesh().n_vertices());
+  run.bytes_per_vertex = 1024.0 * static_cast<double>(status_kb("VmHWM:") - before) / nv;
+  run.reported_bytes_per_vertex = static_cast<double>(engine.memory_bytes()) / nv;
+  run.mesh = engine.mesh();
+  return run;
+}
+
+// The floor: as many bare 1-to-3 splits on the base mesh, in random and in sequential face order.
+double floor_rate(const proto::Stream& s, const Received& r, bool random_order) {
+  const proto::Quantizer q(s.box, s.quant_bits);
+  Mesh mesh = geometry::to_mesh(s.base, q);
+  const std::size_t n = r.points.size() + mesh.n_vertices();
+  mesh.reserve(n, 3 * n, 2 * n);
+  std::mt19937 rng(3);
+  const double t0 = cpu_seconds();
+  for (std::size_t i = 0; i < r.points.size(); ++i) {
+    const std::size_t f = random_order ? rng() % mesh.n_faces() : i % mesh.n_faces();
+    mesh.split(Mesh::FaceHandle(static_cast<int>(f)), r.points[i].position);
+  }
+  return static_cast<double>(r.points.size()) / (cpu_seconds() - t0);
+}
+
+struct PeerRun {
+  double seconds = 0;
+  Mesh mesh;
+};
+
+// CGAL's Advancing Front Surface Reconstruction on the same points (base vertices + received).
+PeerRun run_peer(const proto::Stream& s, const Received& r) {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  const proto::Quantizer q(s.box, s.quant_bits);
+  std::vector<K::Point_3> points;
+  for (const auto& b : s.base.positions) {
+    const auto p = q.dequantize(b);
+    points.emplace_back(p[0], p[1], p[2]);
+  }
+  for (const auto& p : r.points) points.emplace_back(p.position[0], p.position[1], p.position[2]);
+  std::vector<std::array<std::size_t, 3>> facets;
+  PeerRun run;
+  const double t0 = cpu_seconds();
+  CGAL::advancing_front_surface_reconstruction(points.begin(), points.end(), std::back_inserter(facets));
+  run.seconds = cpu_seconds() - t0;
+  std::vector<Mesh::VertexHandle> v;
+  for (const auto& p : points) v.push_back(run.mesh.add_vertex(Point(p.x(), p.y(), p.z())));
+  for (const auto& f : facets) run.mesh.add_face(v[f[0]], v[f[1]], v[f[2]]);  // non-manifold ones are skipped
+  return run;
+}
+
+Mesh loop_subdivided(const std::string& path, int levels) {
+  auto load = geometry::read_mesh(path);
+  Mesh mesh = std::move(load.mesh);
+  OpenMesh::Subdivider::Uniform::LoopT<Mesh> loop;
+  loop.attach(mesh);
+  loop(levels);
+  loop.detach();
+  mesh.update_face_normals();
+  return mesh;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string data = argc > 1 ? argv[1] : std::string(MESHCAST_TEST_DATA);
+  const bool big = !(argc > 2 && std::string(argv[2]) == "--small");
+  struct Case {
+    std::string name;
+    Mesh mesh;
+  };
+  std::vector<Case> cases;
+  for (const char* name : {"elephant", "bunny00"}) cases.push_back({name, geometry::read_mesh(data + "/" + name + ".off").mesh});
+  if (big) cases.push_back({"fandisk-loop4", loop_subdivided(data + "/fandisk.off", 4)});
+
+  std::printf("%-14s %5s %9s %11s %11s %11s %9s %9s %11s %9s %9s %9s %9s\n", "model", "loss", "points", "engine/s",
+              "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s", "H engine", "H peer", "RMS eng", "RMS peer");
+  for (auto& c : cases) {
+    server::DecomposeOptions options;
+    options.model_name = c.name;
+    const double t0 = cpu_seconds();
+    const auto dec = server::decompose(c.mesh, options);
+    std::fprintf(stderr, "%s: %zu vertices, base %zu, stream %zu, decomposed in %.1f s\n", c.name.c_str(),
+                 c.mesh.n_vertices(), dec.summary.base_vertices, dec.summary.stream_vertices, cpu_seconds() - t0);
+    const auto& s = dec.stream;
+    for (double loss : {0.0, 0.5}) {
+      const Received r = receive(s, loss, 17);
+      const EngineRun engine = run_engine(s, r);
+      const double floor_random = floor_rate(s, r, true), floor_seq = floor_rate(s, r, false);
+      const bool with_peer = c.mesh.n_vertices() < 200000 || std::getenv("MESHCAST_BENCH_PEER_BIG");
+      PeerRun peer;
+      geometry::SurfaceDistance dp{};
+      if (with_peer) {
+        peer = run_peer(s, r);
+        dp = geometry::surface_distance(peer.mesh, c.mesh);
+      }
+      const auto de = geometry::surface_distance(engine.mesh, c.mesh);
+      const double n = static_cast<double>(r.points.size());
+      std::printf("%-14s %4.0f%% %9zu %11.0f %11.0f %11.0f %9.0f %9.0f %11.0f %8.3f%% %8.3f%% %8.4f%% %8.4f%%\n",
+                  c.name.c_str(), 100 * loss, r.points.size(), engine.inserted / engine.seconds, floor_random, floor_seq,
+                  engine.bytes_per_vertex, engine.reported_bytes_per_vertex, with_peer ? n / peer.seconds : 0.0,
+                  100 * de.hausdorff, 100 * dp.hausdorff, 100 * de.rms, 100 * dp.rms);
+      std::fflush(stdout);
+    }
+  }
+  std::printf("\ntargets: engine >= 1,000,000 insertions/s on the 1M stream; <= 300 B/vertex (peak RSS growth / final vertices);\n"
+              "         engine/s >= 10x peer/s; at 50%% loss, H and RMS of the engine <= the peer's on the same points.\n"
+              "floor: bare OpenMesh 1-to-3 splits of the base mesh (random / sequential face), no location, no flips.\n");
+  return 0;
+}

@@ -1,0 +1,343 @@
+// Guards the rebuild engine (issue 4): lossless and lossy rebuild quality on real models, feature edges, order independence, hostile points, ROI, memory.
+#include <gtest/gtest.h>
+
+#include <OpenMesh/Tools/Utils/MeshCheckerT.hh>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "client/rebuild_engine.hpp"
+#include "common/base_mesh.hpp"
+#include "common/mesh_io.hpp"
+#include "common/surface_distance.hpp"
+#include "proto/quantizer.hpp"
+#include "proto/vertex_packet.hpp"
+#include "server/decompose/decomposer.hpp"
+
+using namespace meshcast;
+using client::InsertResult;
+using client::RebuildEngine;
+using geometry::Mesh;
+using geometry::Point;
+
+namespace {
+
+struct Model {
+  Mesh input;
+  server::Decomposition decomposition;
+  server::DecomposeTrace trace;
+};
+
+// Each test runs in its own process (gtest_discover_tests): decompose a model at most once per test.
+const Model& model(const std::string& name) {
+  static std::map<std::string, Model> cache;
+  auto it = cache.find(name);
+  if (it != cache.end()) return it->second;
+  Model m;
+  auto load = geometry::read_mesh(std::string(MESHCAST_TEST_DATA) + "/" + name + ".off");
+  EXPECT_TRUE(load.ok()) << load.error;
+  m.input = std::move(load.mesh);
+  server::DecomposeOptions options;
+  options.model_name = name;
+  m.decomposition = server::decompose(m.input, options, &m.trace);
+  return cache.emplace(name, std::move(m)).first->second;
+}
+
+Point position(const proto::Stream& s, const proto::StreamVertex& v) {
+  const auto p = proto::Quantizer(s.box, s.quant_bits).dequantize(v.position);
+  return Point(p[0], p[1], p[2]);
+}
+
+RebuildEngine make_engine(const proto::Stream& s, std::optional<client::RegionOfInterest> roi = std::nullopt) {
+  const proto::Quantizer q(s.box, s.quant_bits);
+  return RebuildEngine(geometry::to_mesh(s.base, q), s.box, s.flip, s.base.positions.size() + s.vertices.size(), roi);
+}
+
+// The stream's vertices as the client sees them: whole packets of vertices_per_packet(1200, 16)
+// dropped with probability `loss` (seeded), optionally cut to the first `limit`, optionally shuffled.
+std::vector<client::StreamPoint> received(const proto::Stream& s, double loss, unsigned seed,
+                                          std::size_t limit = std::numeric_limits<std::size_t>::max()) {
+  const std::size_t per = proto::vertices_per_packet(1200, 16);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<client::StreamPoint> out;
+  for (std::size_t i = 0; i < s.vertices.size() && i < limit; i += per) {
+    if (u(rng) < loss) continue;
+    for (std::size_t k = i; k < std::min({i + per, s.vertices.size(), limit}); ++k)
+      out.push_back({position(s, s.vertices[k]), s.vertices[k].feature});
+  }
+  return out;
+}
+
+// Packet by packet, as the client would.
+void feed(RebuildEngine& engine, const std::vector<client::StreamPoint>& points) {
+  const std::size_t per = proto::vertices_per_packet(1200, 16);
+  for (std::size_t i = 0; i < points.size(); i += per)
+    engine.insert_batch(std::span(points).subspan(i, std::min(per, points.size() - i)));
+}
+
+bool mesh_is_valid(const Mesh& mesh) {
+  std::ostringstream sink;
+  if (!OpenMesh::Utils::MeshCheckerT<Mesh>(mesh).check(OpenMesh::Utils::MeshCheckerT<Mesh>::CHECK_ALL, sink)) return false;
+  for (auto v : mesh.vertices()) {
+    const auto& p = mesh.point(v);
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) return false;
+  }
+  for (auto f : mesh.faces()) {
+    const auto c = geometry::face_corners(mesh, f);
+    if (((mesh.point(c[1]) - mesh.point(c[0])) % (mesh.point(c[2]) - mesh.point(c[0]))).sqrnorm() == 0) return false;
+  }
+  return true;
+}
+
+struct Quality {
+  double hausdorff, rms;
+};
+
+Quality rebuild(const Model& m, const std::vector<client::StreamPoint>& points, std::size_t samples = 0) {
+  auto engine = make_engine(m.decomposition.stream);
+  feed(engine, points);
+  EXPECT_TRUE(mesh_is_valid(engine.mesh()));
+  const auto d = geometry::surface_distance(engine.mesh(), m.input, samples);
+  return {d.hausdorff, d.rms};
+}
+
+void lossless_quality(const std::string& name) {
+  const Model& m = model(name);
+  const auto& s = m.decomposition.stream;
+  auto engine = make_engine(s);
+  feed(engine, received(s, 0, 1));
+  const auto& st = engine.stats();
+  EXPECT_TRUE(mesh_is_valid(engine.mesh()));
+  EXPECT_EQ(st.inserted + st.coincident + st.rejected, s.vertices.size());
+  EXPECT_LT(st.rejected, s.vertices.size() / 500 + 1) << "rejected points";
+  const auto d = geometry::surface_distance(engine.mesh(), m.input);
+  ::testing::Test::RecordProperty("hausdorff", std::to_string(d.hausdorff));
+  ::testing::Test::RecordProperty("rms", std::to_string(d.rms));
+  std::printf("%s lossless: hausdorff %.4f%% rms %.5f%% (%zu inserted, %zu flips, %.0f bytes/vertex)\n", name.c_str(),
+              100 * d.hausdorff, 100 * d.rms, st.inserted, st.flips,
+              double(engine.memory_bytes()) / engine.mesh().n_vertices());
+  EXPECT_LE(d.hausdorff, 0.01);
+  EXPECT_LE(d.rms, 0.0005);
+  EXPECT_LE(engine.memory_bytes(), 300 * engine.mesh().n_vertices());
+}
+
+}  // namespace
+
+TEST(RebuildEngineQuality, LosslessFandisk) { lossless_quality("fandisk"); }
+TEST(RebuildEngineQuality, LosslessElephant) { lossless_quality("elephant"); }
+TEST(RebuildEngineQuality, LosslessBunny00) { lossless_quality("bunny00"); }
+
+TEST(RebuildEngineQuality, FandiskKeepsEveryFeatureEdge) {
+  const Model& m = model("fandisk");
+  const auto& s = m.decomposition.stream;
+  auto engine = make_engine(s);
+  const std::size_t base_features = engine.feature_edge_count();
+  feed(engine, received(s, 0, 1));
+  const Mesh& out = engine.mesh();
+  // Vertices by quantized position: the stream carries the snapped input's positions exactly.
+  const proto::Quantizer q(s.box, s.quant_bits);
+  std::map<std::array<std::uint32_t, 3>, Mesh::VertexHandle> by_position;
+  for (auto v : out.vertices()) {
+    const auto& p = out.point(v);
+    const auto k = q.quantize({p[0], p[1], p[2]});
+    by_position[{k.x, k.y, k.z}] = v;
+  }
+  auto find = [&](const Mesh& mesh, Mesh::VertexHandle v) {
+    const auto& p = mesh.point(v);
+    const auto k = q.quantize({p[0], p[1], p[2]});
+    auto it = by_position.find({k.x, k.y, k.z});
+    return it == by_position.end() ? Mesh::VertexHandle() : it->second;
+  };
+  const Mesh& original = m.trace.snapped;
+  std::size_t features = 0, missing = 0;
+  for (auto e : original.edges()) {
+    if (!original.status(e).feature()) continue;
+    ++features;
+    const auto h = original.halfedge_handle(e, 0);
+    const auto a = find(original, original.from_vertex_handle(h)), b = find(original, original.to_vertex_handle(h));
+    const auto he = a.is_valid() && b.is_valid() ? out.find_halfedge(a, b) : Mesh::HalfedgeHandle();
+    if (!he.is_valid() || !out.status(out.edge_handle(he)).feature()) ++missing;
+  }
+  EXPECT_GT(features, 500u);
+  EXPECT_EQ(missing, 0u);
+  // No feature edge was ever flipped: every tagged edge the engine counted is still there,
+  // and the count is the base's plus one per feature split.
+  std::size_t tagged = 0;
+  for (auto e : out.edges()) tagged += out.status(e).feature();
+  EXPECT_EQ(tagged, engine.feature_edge_count());
+  EXPECT_EQ(engine.feature_edge_count(), base_features + engine.stats().feature_splits);
+  EXPECT_EQ(tagged, features);
+}
+
+TEST(RebuildEngineQuality, HalfLossIsWithinTwiceTheLosslessCut) {
+  for (const char* name : {"fandisk", "elephant"}) {
+    const Model& m = model(name);
+    const auto& s = m.decomposition.stream;
+    const auto lossy = received(s, 0.5, 42);
+    const auto cut = received(s, 0, 1, lossy.size());
+    const auto q_lossy = rebuild(m, lossy), q_cut = rebuild(m, cut);
+    std::printf("%s 50%% loss: rms %.5f%% vs lossless cut to %zu: %.5f%%\n", name, 100 * q_lossy.rms, lossy.size(),
+                100 * q_cut.rms);
+    EXPECT_LE(q_lossy.rms, 2 * q_cut.rms) << name;
+  }
+}
+
+TEST(RebuildEngineQuality, RmsGrowsWithLoss) {
+  const Model& m = model("elephant");
+  const auto& s = m.decomposition.stream;
+  std::vector<double> rms;
+  for (int step = 0; step <= 9; ++step) {
+    // Two seeds per level keep one unlucky drop pattern from making a reversal.
+    double sum = 0;
+    for (unsigned seed : {7u, 8u}) sum += rebuild(m, received(s, step / 10.0, seed), 100000).rms;
+    rms.push_back(sum / 2);
+    std::printf("loss %d%%: rms %.5f%%\n", step * 10, 100 * rms.back());
+  }
+  for (std::size_t i = 1; i < rms.size(); ++i) EXPECT_GE(rms[i], 0.85 * rms[i - 1]) << "reversal at " << i * 10 << "%";
+  EXPECT_GT(rms.back(), 3 * rms.front());
+}
+
+TEST(RebuildEngineQuality, RandomPermutationIsCloseToStreamOrder) {
+  for (const char* name : {"fandisk", "elephant"}) {
+    const Model& m = model(name);
+    auto points = received(m.decomposition.stream, 0, 1);
+    const auto in_order = rebuild(m, points);
+    std::mt19937 rng(99);
+    std::shuffle(points.begin(), points.end(), rng);
+    const auto shuffled = rebuild(m, points);
+    std::printf("%s: stream order rms %.5f%%, random order %.5f%%\n", name, 100 * in_order.rms, 100 * shuffled.rms);
+    EXPECT_LE(shuffled.rms, 1.5 * in_order.rms) << name;
+    EXPECT_GE(shuffled.rms, 0.5 * in_order.rms) << name;
+  }
+}
+
+TEST(RebuildEngine, HostilePointsNeverBreakTheMesh) {
+  const Model& m = model("fandisk");
+  const auto& s = m.decomposition.stream;
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  Point mid(0, 0, 0);
+  for (int a = 0; a < 3; ++a) mid[a] = 0.5 * (s.box.min[a] + s.box.max[a]);
+  {
+    auto engine = make_engine(s);
+    const std::size_t before = engine.mesh().n_vertices();
+    EXPECT_EQ(engine.insert(Point(nan, 0, 0), false), InsertResult::outside_box);
+    EXPECT_EQ(engine.insert(Point(nan, nan, nan), true), InsertResult::outside_box);
+    EXPECT_EQ(engine.insert(Point(inf, 0, 0), false), InsertResult::outside_box);
+    EXPECT_EQ(engine.insert(Point(1e300, -1e300, 1e300), false), InsertResult::outside_box);
+    EXPECT_EQ(engine.insert(Point(-1e-300, 1e308, 0), true), InsertResult::outside_box);
+    EXPECT_EQ(engine.mesh().n_vertices(), before);
+    EXPECT_EQ(engine.stats().outside_box, 5u);
+  }
+  {
+    // All points equal: the first goes in, the rest coincide.
+    auto engine = make_engine(s);
+    std::vector<client::StreamPoint> same(500, {mid, false});
+    engine.insert_batch(same);
+    EXPECT_EQ(engine.stats().inserted, 1u);
+    EXPECT_EQ(engine.stats().coincident, 499u);
+    EXPECT_TRUE(mesh_is_valid(engine.mesh()));
+  }
+  {
+    // Collinear points (a line through the model), points on existing vertices and edges,
+    // the box's corners, and random points anywhere in the box, feature-tagged or not.
+    auto engine = make_engine(s);
+    const Mesh base = engine.mesh();
+    std::vector<client::StreamPoint> hostile;
+    for (int i = 0; i <= 2000; ++i) {
+      Point p;
+      for (int a = 0; a < 3; ++a) p[a] = s.box.min[a] + (s.box.max[a] - s.box.min[a]) * i / 2000.0;
+      hostile.push_back({p, i % 3 == 0});
+    }
+    for (auto v : base.vertices()) hostile.push_back({base.point(v), v.idx() % 2 == 0});
+    for (auto e : base.edges()) {
+      const auto h = base.halfedge_handle(e, 0);
+      hostile.push_back({(base.point(base.from_vertex_handle(h)) + base.point(base.to_vertex_handle(h))) * 0.5, e.idx() % 2 == 0});
+    }
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (int i = 0; i < 3000; ++i) {
+      Point p;
+      for (int a = 0; a < 3; ++a) p[a] = s.box.min[a] + (s.box.max[a] - s.box.min[a]) * u(rng);
+      hostile.push_back({p, i % 2 == 0});
+    }
+    for (int c = 0; c < 8; ++c)
+      hostile.push_back({Point(c & 1 ? s.box.max[0] : s.box.min[0], c & 2 ? s.box.max[1] : s.box.min[1],
+                               c & 4 ? s.box.max[2] : s.box.min[2]), false});
+    for (std::size_t i = 0; i < hostile.size(); i += 100)
+      engine.insert_batch(std::span(hostile).subspan(i, std::min<std::size_t>(100, hostile.size() - i)));
+    const auto& st = engine.stats();
+    EXPECT_EQ(st.inserted + st.coincident + st.rejected + st.outside_box, hostile.size());
+    // Every point on a base vertex coincides; a handful of the others may land on an earlier one.
+    EXPECT_GE(st.coincident, base.n_vertices());
+    EXPECT_LE(st.coincident, base.n_vertices() + 10);
+    EXPECT_GT(st.inserted, 3000u);
+    EXPECT_TRUE(mesh_is_valid(engine.mesh()));
+  }
+}
+
+TEST(RebuildEngine, TinyMeshesAndEmptyBase) {
+  // A single triangle: points beyond its edges and corners, on its edges and on its plane.
+  Mesh tri;
+  const auto a = tri.add_vertex(Point(0, 0, 0)), b = tri.add_vertex(Point(1, 0, 0)), c = tri.add_vertex(Point(0, 1, 0));
+  tri.add_face(a, b, c);
+  proto::Box box;
+  box.min = {-1, -1, -1};
+  box.max = {2, 2, 2};
+  RebuildEngine engine(tri, box, proto::FlipParams{}, 100);
+  EXPECT_EQ(engine.insert(Point(0.25, 0.25, 0), false), InsertResult::inserted);
+  EXPECT_EQ(engine.insert(Point(0.25, 0.25, 0), false), InsertResult::coincident);
+  EXPECT_EQ(engine.insert(Point(0.5, 0, 0), false), InsertResult::inserted);  // on a boundary edge: 1-to-2 split
+  EXPECT_EQ(engine.insert(Point(-0.5, -0.5, 0.3), false), InsertResult::rejected);  // beyond a corner: every split would fold
+  engine.insert(Point(0.1, 0.8, 0.5), true);  // no feature edge anywhere: treated as a normal point
+  EXPECT_TRUE(mesh_is_valid(engine.mesh()));
+  EXPECT_EQ(engine.mesh().n_vertices(), 6u);
+
+  RebuildEngine empty(Mesh(), box, proto::FlipParams{}, 10);
+  EXPECT_EQ(empty.insert(Point(0, 0, 0), false), InsertResult::rejected);
+}
+
+TEST(RebuildEngine, RegionOfInterestDiscardsOutsidePoints) {
+  const Model& m = model("elephant");
+  const auto& s = m.decomposition.stream;
+  Point center(0, 0, 0);
+  double radius = 0;
+  for (int a = 0; a < 3; ++a) {
+    center[a] = s.box.min[a] + 0.3 * (s.box.max[a] - s.box.min[a]);
+    radius = std::max(radius, 0.25 * (s.box.max[a] - s.box.min[a]));
+  }
+  const auto roi = client::RegionOfInterest::sphere(center, radius);
+  auto engine = make_engine(s, roi);
+  const std::size_t base = engine.mesh().n_vertices();
+  const auto points = received(s, 0, 1);
+  feed(engine, points);
+  std::size_t inside = 0;
+  for (const auto& p : points) inside += roi.contains(p.position);
+  const auto& st = engine.stats();
+  EXPECT_GT(inside, 100u);
+  EXPECT_EQ(st.outside_roi, points.size() - inside);
+  EXPECT_EQ(st.inserted + st.coincident + st.rejected, inside);
+  for (auto v : engine.mesh().vertices())
+    if (static_cast<std::size_t>(v.idx()) >= base) {
+      EXPECT_TRUE(roi.contains(engine.mesh().point(v)));
+    }
+  EXPECT_TRUE(mesh_is_valid(engine.mesh()));
+  const auto box = client::RegionOfInterest::box(Point(0, 0, 0), Point(1, 1, 1));
+  EXPECT_TRUE(box.contains(Point(1, 0.5, 0)));
+  EXPECT_FALSE(box.contains(Point(1.01, 0.5, 0)));
+  EXPECT_FALSE(box.contains(Point(std::nan(""), 0.5, 0.5)));
+}
+
+TEST(RebuildEngine, FlipBudgetBoundsTheWork) {
+  const Model& m = model("fandisk");
+  auto s = m.decomposition.stream;
+  s.flip.flip_budget = 0;
+  auto engine = make_engine(s);
+  feed(engine, received(s, 0, 1));
+  EXPECT_EQ(engine.stats().flips, 0u);
+  EXPECT_GT(engine.stats().budget_exhausted, 0u);
+  EXPECT_TRUE(mesh_is_valid(engine.mesh()));
+}
