@@ -2,10 +2,16 @@
 // equal the pure schedule (order, sizes, CRCs, session id), the rate holds, two channels
 // from a config file both arrive, SIGHUP reloads, --drop drops, and bad input exits 2.
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <cstdlib>
+#include <cstring>
 
 #include <chrono>
 #include <filesystem>
@@ -72,7 +78,8 @@ std::string read_text(const fs::path& path) {
 // The real daemon from MESHCAST_BIN_DIR, its stderr in a file.
 class Daemon {
  public:
-  Daemon(std::vector<std::string> args, fs::path log) : log_(std::move(log)) {
+  Daemon(std::vector<std::string> args, fs::path log, const std::vector<std::string>& extra_env = {})
+      : log_(std::move(log)) {
     args.insert(args.begin(), std::string(MESHCAST_BIN_DIR) + "/meshcast-server");
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
@@ -81,7 +88,12 @@ class Daemon {
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, 2, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
+    std::vector<std::string> env_strings(extra_env);
+    for (char** e = environ; *e != nullptr; ++e) env_strings.emplace_back(*e);
+    std::vector<char*> env;
+    for (auto& e : env_strings) env.push_back(e.data());
+    env.push_back(nullptr);
+    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), env.data());
     posix_spawn_file_actions_destroy(&actions);
     if (rc != 0) pid_ = -1;
   }
@@ -122,11 +134,11 @@ struct Datagram {
 
 class Receiver {
  public:
-  explicit Receiver(const std::string& group_text) {
+  explicit Receiver(const std::string& group_text, const std::string& interface = "127.0.0.1") {
     std::string error;
     auto g = common::parse_group(group_text, &error);
-    EXPECT_TRUE(g) << error;
-    socket_.emplace(common::open_receiver(io_, *g, {"127.0.0.1", 8 << 20}));
+    if (!g) throw std::runtime_error(error);
+    socket_.emplace(common::open_receiver(io_, *g, {interface, 8 << 20}));
   }
   std::optional<Datagram> receive(std::chrono::milliseconds timeout) {
     pollfd p{socket_->native_handle(), POLLIN, 0};
@@ -166,6 +178,15 @@ proto::Stream make_model(const TempDir& dir, const std::string& file, std::uint3
   auto stream = server::testing::synthetic_stream(n, 100, seed, "model" + std::to_string(seed));
   write_file(dir / file, proto::encode_stream_file(stream));
   return stream;
+}
+
+// The first difference between what arrived and the schedule, or "" if none.
+std::string schedule_mismatch(const std::vector<Datagram>& got, const server::Carousel& expected) {
+  const auto& cycle = expected.cycle();
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    if (got[i].bytes != cycle[i % cycle.size()]) return "datagram " + std::to_string(i) + " differs from the schedule";
+  }
+  return {};
 }
 
 // Every datagram equals the schedule's, position by position, from a cycle start on.
@@ -359,4 +380,105 @@ TEST(ServerLoopbackTest, BadInputIsOneLineAndExitTwo) {
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << what << ": " << err;
     EXPECT_EQ(err.rfind("meshcast-server: ", 0), 0u) << what << ": " << err;
   }
+}
+
+// IPv6 multicast does not route over lo: the test runs in a network namespace of its own
+// with a veth pair, using the sender's multicast loopback (root only; skipped otherwise).
+TEST(ServerLoopbackTest, Ipv6GroupInANetworkNamespace) {
+  TempDir dir;
+  const auto stream = make_model(dir, "model.mcs", 8, 2000);
+  const server::Carousel expected(proto::packetize(stream, 1200), 2, 2'000'000, server::kIpv6UdpOverhead);
+  int report[2];
+  // Close-on-exec: the daemon must not hold the pipe open, or the read below never ends.
+  ASSERT_EQ(pipe2(report, O_CLOEXEC), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    close(report[0]);
+    std::string message;
+    int code = 0;
+    if (unshare(CLONE_NEWNET) != 0 ||
+        std::system("ip link set lo up && ip link add mc0 type veth peer name mc1 && ip link set mc0 up && "
+                    "ip link set mc1 up && ip -6 addr add fd00::1/64 dev mc0 nodad") != 0) {
+      code = 77;
+    } else {
+      try {
+        const std::string g = "[ff15::4d43]:" + std::to_string(port(6));
+        Receiver receiver(g, "mc0");
+        Daemon daemon({"--model", (dir / "model.mcs").string(), "--group", g, "--interface", "mc0", "--rate", "2M",
+                       "--j", "2"},
+                      dir / "server6.log");
+        auto got = receiver.capture_from_cycle_start(2 * expected.cycle().size(), expected.session_id());
+        if (got.size() != 2 * expected.cycle().size()) {
+          message = "received " + std::to_string(got.size()) + " datagrams:\n" + daemon.log();
+        } else {
+          message = schedule_mismatch(got, expected);
+        }
+        daemon.signal(SIGTERM);
+        if (message.empty() && daemon.wait(10s) != 0) message = "no clean exit: " + daemon.log();
+      } catch (const std::exception& e) {
+        message = e.what();
+      }
+      code = message.empty() ? 0 : 1;
+    }
+    if (write(report[1], message.data(), message.size()) < 0) code = 3;
+    _exit(code);
+  }
+  close(report[1]);
+  std::string message;
+  char buffer[4096];
+  for (ssize_t n; (n = read(report[0], buffer, sizeof buffer)) > 0;) message.append(buffer, static_cast<std::size_t>(n));
+  close(report[0]);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  if (WEXITSTATUS(status) == 77) GTEST_SKIP() << "no network namespace here (needs root and ip)";
+  EXPECT_EQ(WEXITSTATUS(status), 0) << message;
+}
+
+// READY=1 once sending, STATUS= with the cycle count, WATCHDOG=1 when asked, STOPPING=1.
+TEST(ServerLoopbackTest, NotifiesTheServiceManager) {
+  TempDir dir;
+  make_model(dir, "model.mcs", 9, 500);
+  const auto socket_path = dir / "notify.sock";
+  const int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::strncpy(address.sun_path, socket_path.c_str(), sizeof address.sun_path - 1);
+  ASSERT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  const auto g = group(7) + ":" + std::to_string(port(7));
+  Daemon daemon({"--model", (dir / "model.mcs").string(), "--group", g, "--interface", "127.0.0.1", "--rate", "1M"},
+                dir / "server.log", {"NOTIFY_SOCKET=" + socket_path.string(), "WATCHDOG_USEC=200000"});
+  ASSERT_TRUE(daemon.started());
+  std::map<std::string, int> seen;
+  std::string status;
+  bool stopping_sent = false;
+  const auto deadline = Clock::now() + 20s;
+  while (Clock::now() < deadline) {
+    if (!stopping_sent && seen["READY=1"] > 0 && seen["WATCHDOG=1"] >= 2 && status.find("cycles") != std::string::npos) {
+      daemon.signal(SIGTERM);
+      stopping_sent = true;
+    }
+    if (seen["STOPPING=1"] > 0) break;
+    pollfd p{fd, POLLIN, 0};
+    if (poll(&p, 1, 500) <= 0) continue;
+    char buffer[1024];
+    const auto n = recv(fd, buffer, sizeof buffer, 0);
+    if (n <= 0) continue;
+    std::string message(buffer, static_cast<std::size_t>(n));
+    if (message.rfind("STATUS=", 0) == 0) {
+      status = message;
+      ++seen["STATUS"];
+    } else {
+      ++seen[message];
+    }
+  }
+  close(fd);
+  EXPECT_GT(seen["READY=1"], 0) << daemon.log();
+  EXPECT_GE(seen["WATCHDOG=1"], 2) << daemon.log();
+  EXPECT_NE(status.find("cycles"), std::string::npos) << status;
+  EXPECT_NE(status.find("bit/s"), std::string::npos) << status;
+  EXPECT_GT(seen["STOPPING=1"], 0) << daemon.log();
+  EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
 }
