@@ -16,5 +16,5 @@ target_compile_definitions(bench_client PRIVATE MESHCAST_TEST_DATA="${CMAKE_BINA
 # bench_rebuild: insertions/s and bytes/vertex of the rebuild engine beside the bare-split floor and
 # CGAL's Advancing Front peer (header-only, benchmark-only), incl. a 1.66M-vertex Loop-subdivided fandisk (issue 4).
 add_executable(bench_rebuild ${CMAKE_CURRENT_SOURCE_DIR}/rebuild.cpp)
-target_link_libraries(bench_rebuild PRIVATE meshcast_client meshcast_server)
+target_link_libraries(bench_rebuild PRIVATE meshcast_client meshcast_server gmp mpfr)
 target_compile_definitions(bench_rebuild PRIVATE MESHCAST_TEST_DATA="${CMAKE_BINARY_DIR}/test-data")
