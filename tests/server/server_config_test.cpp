@@ -1,0 +1,146 @@
+// Guards meshcast-server's options: command line and config-file sections, their
+// precedence, and the one-line errors for bad values (which the daemon turns into exit 2).
+#include "server/server_config.hpp"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+using namespace meshcast::server;
+using namespace std::chrono_literals;
+
+namespace {
+
+CommandLine parse(std::vector<std::string> args) {
+  args.insert(args.begin(), "meshcast-server");
+  std::vector<const char*> argv;
+  for (const auto& a : args) argv.push_back(a.c_str());
+  int exit_code = -1;
+  auto result = parse_command_line(static_cast<int>(argv.size()), argv.data(), &exit_code);
+  EXPECT_TRUE(result);
+  return result ? *result : CommandLine{};
+}
+
+std::string config_file(const std::string& text) {
+  static int n = 0;
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("meshcast-config-test-" + std::to_string(getpid()) + "-" + std::to_string(n++) + ".conf");
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+std::string error_of(const std::vector<std::string>& args) {
+  try {
+    resolve_config(parse(args));
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(ServerConfigTest, CommandLineMakesOneChannel) {
+  const auto config = resolve_config(parse({"--model", "m.mcs", "--group", "239.255.0.9:6000", "--rate", "2.5M",
+                                            "--latency", "250ms", "--ttl", "4", "--loopback", "off",
+                                            "--packet-size", "1400", "--quant-bits", "12", "--drop", "0.25",
+                                            "--seed", "42", "--interface", "127.0.0.1", "--log-level", "debug"}));
+  ASSERT_EQ(config.channels.size(), 1u);
+  const auto& c = config.channels[0];
+  EXPECT_EQ(config.log_level, "debug");
+  EXPECT_EQ(c.model, "m.mcs");
+  EXPECT_EQ(c.group.to_string(), "239.255.0.9:6000");
+  EXPECT_EQ(c.rate_bps, 2'500'000u);
+  EXPECT_EQ(c.latency, 250ms);
+  EXPECT_EQ(c.j, 0u);
+  EXPECT_EQ(c.sender.ttl, 4);
+  EXPECT_FALSE(c.sender.loopback);
+  EXPECT_EQ(c.sender.interface, "127.0.0.1");
+  EXPECT_EQ(c.packet_size, 1400u);
+  EXPECT_EQ(c.quant_bits, 12);
+  EXPECT_DOUBLE_EQ(c.drop, 0.25);
+  EXPECT_EQ(c.seed, 42u);
+}
+
+TEST(ServerConfigTest, DefaultsFollowTheIssue) {
+  const auto c = resolve_config(parse({"--model", "m.mcs", "--group", "[ff15::1]:5000"})).channels.at(0);
+  EXPECT_EQ(c.sender.ttl, 1);
+  EXPECT_TRUE(c.sender.loopback);
+  EXPECT_EQ(c.packet_size, 1200u);
+  EXPECT_EQ(c.quant_bits, 16);
+  EXPECT_EQ(c.rate_bps, 10'000'000u);
+  EXPECT_TRUE(c.group.address.is_v6());
+}
+
+TEST(ServerConfigTest, SectionsAreChannelsAndWinOverTheCommandLineAndTheTopLevel) {
+  const auto path = config_file(
+      "# comment\nrate = 1M\nttl = 3\nlog_level = warn\n"
+      "[east]\nmodel = \"a.mcs\"\ngroup = \"239.255.1.1:5000\"\nrate = \"7M\"\nj = 4\n"
+      "[west]\nmodel = b.off\ngroup = \"[ff15::2]:5001\"\npacket_size = 9000\nlatency = 2s\n");
+  const auto config = resolve_config(parse({"--config", path, "--ttl", "5", "--interface", "127.0.0.1"}));
+  ASSERT_EQ(config.channels.size(), 2u);
+  EXPECT_EQ(config.log_level, "warn");
+  const auto& east = config.channels[0];
+  const auto& west = config.channels[1];
+  EXPECT_EQ(east.name, "east");
+  EXPECT_EQ(east.rate_bps, 7'000'000u);  // section
+  EXPECT_EQ(west.rate_bps, 1'000'000u);  // file top level
+  EXPECT_EQ(east.sender.ttl, 5);         // command line over the file's top level
+  EXPECT_EQ(west.sender.interface, "127.0.0.1");
+  EXPECT_EQ(east.j, 4u);
+  EXPECT_EQ(west.latency, 2s);
+  EXPECT_EQ(west.packet_size, 9000u);
+  EXPECT_EQ(west.model, "b.off");
+  std::filesystem::remove(path);
+}
+
+TEST(ServerConfigTest, BadValuesAreOneLineErrors) {
+  const std::vector<std::string> base{"--model", "m.mcs", "--group", "239.255.0.1:5000"};
+  auto with = [&](std::vector<std::string> extra) {
+    auto args = base;
+    args.insert(args.end(), extra.begin(), extra.end());
+    return error_of(args);
+  };
+  EXPECT_EQ(with({}), "");
+  EXPECT_NE(with({"--rate", "0"}).find("above 0"), std::string::npos);
+  EXPECT_NE(with({"--packet-size", "511"}).find("512..65000"), std::string::npos);
+  EXPECT_NE(with({"--packet-size", "65001"}).find("512..65000"), std::string::npos);
+  EXPECT_NE(with({"--quant-bits", "30"}).find("8..24"), std::string::npos);
+  EXPECT_NE(with({"--j", "0"}).find("j must"), std::string::npos);
+  EXPECT_NE(with({"--j", "2", "--latency", "1s"}).find("not both"), std::string::npos);
+  EXPECT_NE(with({"--drop", "1"}).find("drop"), std::string::npos);
+  EXPECT_NE(with({"--ttl", "300"}).find("ttl"), std::string::npos);
+  EXPECT_NE(with({"--loopback", "maybe"}).find("loopback"), std::string::npos);
+  EXPECT_NE(with({"--log-level", "loud"}).find("log level"), std::string::npos);
+  EXPECT_NE(error_of({"--group", "239.255.0.1:5000"}).find("no model"), std::string::npos);
+  EXPECT_NE(error_of({"--model", "m.mcs"}).find("no group"), std::string::npos);
+  EXPECT_NE(error_of({"--model", "m.mcs", "--group", "192.168.1.1:5000"}).find("not a multicast"), std::string::npos);
+  for (const auto& e : {with({"--rate", "0"}), with({"--j", "0"})}) EXPECT_EQ(e.find('\n'), std::string::npos);
+
+  const auto unknown = config_file("[a]\nmodel = m.mcs\ngroup = \"239.255.0.1:5000\"\nspeed = 5\n");
+  EXPECT_NE(error_of({"--config", unknown}).find("channel [a]: unknown option 'speed'"), std::string::npos);
+  const auto twice = config_file("[a]\nmodel = m.mcs\ngroup = \"239.255.0.1:5000\"\n"
+                                 "[b]\nmodel = n.mcs\ngroup = \"239.255.0.1:5000\"\n");
+  EXPECT_NE(error_of({"--config", twice}).find("both send to"), std::string::npos);
+  EXPECT_NE(error_of({"--config", "/nonexistent/meshcast.conf"}).find("cannot read config"), std::string::npos);
+  std::filesystem::remove(unknown);
+  std::filesystem::remove(twice);
+}
+
+TEST(ServerConfigTest, UnknownOptionsAndHelp) {
+  const char* bad[] = {"meshcast-server", "--frobnicate"};
+  int exit_code = -1;
+  EXPECT_THROW(parse_command_line(2, bad, &exit_code), ConfigError);
+  const char* help[] = {"meshcast-server", "--help"};
+  testing::internal::CaptureStdout();
+  EXPECT_FALSE(parse_command_line(2, help, &exit_code));
+  const auto text = testing::internal::GetCapturedStdout();
+  EXPECT_EQ(exit_code, 0);
+  for (const char* option : {"--group", "--interface", "--ttl", "--loopback", "--source", "--rate", "--j", "--latency",
+                             "--packet-size", "--quant-bits", "--drop", "--seed", "--log-level", "--config"}) {
+    EXPECT_NE(text.find(option), std::string::npos) << option;
+  }
+}
