@@ -44,7 +44,7 @@ std::vector<std::uint8_t> encode_stream_file(const Stream& s) {
   std::vector<std::uint8_t> out;
   out.reserve(kPreambleSize + body.size() + 4);
   ByteWriter w(out);
-  w.bytes({reinterpret_cast<const std::uint8_t*>(kFileMagic), sizeof kFileMagic});
+  for (char c : kFileMagic) w.u8(static_cast<std::uint8_t>(c));
   w.u32(kStreamFileVersion);
   w.u32(0);
   w.u64(body.size());
