@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <random>
 #include <vector>
@@ -149,6 +150,26 @@ Run run_raw(const server::Carousel& carousel, std::chrono::milliseconds duration
   return run;
 }
 
+// Baseline for the CPU figure: an empty steady_timer loop with the Sender's wake-ups per
+// second, which is what the machine charges for waking at all.
+double idle_timer_cpu(std::chrono::nanoseconds period, std::chrono::milliseconds duration) {
+  asio::io_context io;
+  asio::steady_timer timer(io);
+  auto next = Clock::now();
+  std::function<void()> tick = [&] {
+    next += period;
+    timer.expires_at(next);
+    timer.async_wait([&](const std::error_code& ec) {
+      if (!ec) tick();
+    });
+  };
+  const double cpu0 = cpu_seconds();
+  const auto t0 = Clock::now();
+  tick();
+  io.run_for(duration);
+  return (cpu_seconds() - cpu0) / std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
 }  // namespace
 
 int main() {
@@ -172,6 +193,13 @@ int main() {
               unlimited.datagrams_per_s, unlimited.cpu_fraction * 100, unlimited.wire_bps >= 1e9 ? "met" : "MISSED");
 
   std::printf("\n%-34s %12s %14s %10s %s\n", "paced", "Mbit/s", "worst 1s win", "cpu", "target");
+  {
+    // The Sender wakes once per burst: at 10 Mbit/s, four 1228-byte datagrams.
+    const auto burst = server::default_burst_bytes(10'000'000, 1228);
+    const auto period = std::chrono::nanoseconds(burst * 8 * 1'000'000'000ull / 10'000'000);
+    std::printf("%-34s %12s %14s %9.2f%% (%.0f wake-ups/s)\n", "  baseline: empty timer loop", "", "",
+                idle_timer_cpu(period, 4s) * 100, 1e9 / static_cast<double>(period.count()));
+  }
   for (std::uint64_t rate : {1'000'000ull, 10'000'000ull, 50'000'000ull, 200'000'000ull}) {
     const auto run = run_sender(carousel, rate, rate < 5'000'000 ? 6s : 4s);
     char label[64];
