@@ -5,7 +5,9 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <iostream>
+#include <iterator>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -155,7 +157,7 @@ class Worker {
     while (!signals_.stop.load()) {
       // Apply what is queued, checking the clock and flags between items.
       const auto until = Clock::now() + std::chrono::milliseconds(50);
-      while (auto work = queue_.pop_for(std::chrono::milliseconds(20))) {
+      while (auto work = next_piece()) {
         apply(std::move(*work));
         if (done() || signals_.stop.load() || Clock::now() >= until) break;
       }
@@ -189,6 +191,34 @@ class Worker {
   }
 
  private:
+  // The next piece of work: an event with many vertex packets (the early ones released
+  // with the base mesh) is cut into slices, so that signals, status and the watchdog are
+  // served between slices however large the release.
+  std::optional<Work> next_piece() {
+    if (pieces_.empty()) {
+      auto work = queue_.pop_for(std::chrono::milliseconds(20));
+      if (!work) return std::nullopt;
+      if (work->event.vertices.size() <= kSlice) return work;
+      Event& whole = work->event;
+      Work head{Event{}, std::move(work->announce)};
+      head.event.verdict = whole.verdict;
+      head.event.session_changed = whole.session_changed;
+      head.event.base = std::move(whole.base);
+      pieces_.push_back(std::move(head));
+      for (std::size_t i = 0; i < whole.vertices.size(); i += kSlice) {
+        Work slice{Event{}, std::nullopt};
+        const std::size_t end = std::min(whole.vertices.size(), i + kSlice);
+        slice.event.vertices.assign(std::make_move_iterator(whole.vertices.begin() + static_cast<std::ptrdiff_t>(i)),
+                                    std::make_move_iterator(whole.vertices.begin() + static_cast<std::ptrdiff_t>(end)));
+        slice.event.complete = whole.complete && end == whole.vertices.size();
+        pieces_.push_back(std::move(slice));
+      }
+    }
+    Work piece = std::move(pieces_.front());
+    pieces_.pop_front();
+    return piece;
+  }
+
   void apply(Work&& work) {
     const auto now = Clock::now();
     if (work.event.session_changed) {
@@ -316,8 +346,11 @@ class Worker {
     common::notify_status(line);
   }
 
+  static constexpr std::size_t kSlice = 16;  // vertex packets per piece
+
   const ClientOptions& options_;
   WorkQueue& queue_;
+  std::deque<Work> pieces_;
   const Intake& intake_;
   const Receiver& receiver_;
   Signals& signals_;
