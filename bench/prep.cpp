@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,7 @@ struct Row {
   std::size_t vertices = 0;
   std::size_t prep_removed = 0, plain_removed = 0;
   double prep_seconds = 0, plain_seconds = 0;
+  double prep_cpu = 0, plain_cpu = 0;  // this process's CPU time: the machine may be shared
   std::size_t prep_faces = 0;
 };
 
@@ -37,7 +39,9 @@ Row measure(const std::string& name, const Mesh& mesh) {
   {
     meshcast::server::DecomposeOptions options;
     options.base_faces = kBaseFaces;
+    const auto cpu = std::clock();
     const auto d = meshcast::server::decompose(mesh, options);
+    row.prep_cpu = double(std::clock() - cpu) / CLOCKS_PER_SEC;
     row.prep_seconds = d.summary.seconds;
     row.prep_removed = d.summary.stream_vertices;
     row.prep_faces = d.summary.base_faces;
@@ -45,6 +49,7 @@ Row measure(const std::string& name, const Mesh& mesh) {
   {
     Mesh plain = mesh;
     const auto start = std::chrono::steady_clock::now();
+    const auto cpu = std::clock();
     OpenMesh::Decimater::DecimaterT<Mesh> decimater(plain);
     OpenMesh::Decimater::ModQuadricT<Mesh>::Handle quadric;
     decimater.add(quadric);
@@ -52,6 +57,7 @@ Row measure(const std::string& name, const Mesh& mesh) {
     row.plain_removed = decimater.decimate_to_faces(0, kBaseFaces);
     plain.garbage_collection();
     row.plain_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    row.plain_cpu = double(std::clock() - cpu) / CLOCKS_PER_SEC;
   }
   return row;
 }
@@ -86,15 +92,16 @@ int main(int argc, char** argv) {
   }
 
   std::printf("target: %zu base faces; goal: prep <= 3.0x plain time, >= 1M vertices in < 60 s\n", kBaseFaces);
-  std::printf("%-24s %9s %7s %10s %9s %12s %9s %12s %7s %s\n", "model", "vertices", "faces", "removed", "prep s",
+  std::printf("times are wall (cpu) seconds; ratio = prep/plain wall (cpu)\n");
+  std::printf("%-24s %9s %6s %9s %17s %10s %17s %10s %15s %s\n", "model", "vertices", "faces", "removed", "prep s",
               "prep v/s", "plain s", "plain v/s", "ratio", "goal");
   for (const auto& r : rows) {
-    const double ratio = r.prep_seconds / r.plain_seconds;
+    const double ratio = r.prep_seconds / r.plain_seconds, cpu_ratio = r.prep_cpu / r.plain_cpu;
     std::string goal = ratio <= 3.0 ? "ratio ok" : "ratio MISSED";
-    if (r.vertices >= 1000000) goal += r.prep_seconds < 60 ? ", <60 s ok" : ", <60 s MISSED";
-    std::printf("%-24s %9zu %7zu %10zu %9.2f %12.0f %9.2f %12.0f %6.2fx %s\n", r.model.c_str(), r.vertices,
-                r.prep_faces, r.prep_removed, r.prep_seconds, r.prep_removed / r.prep_seconds, r.plain_seconds,
-                r.plain_removed / r.plain_seconds, ratio, goal.c_str());
+    if (r.vertices >= 1000000) goal += r.prep_seconds < 60 ? ", <60 s ok" : ", <60 s MISSED (wall)";
+    std::printf("%-24s %9zu %6zu %9zu %8.2f (%6.2f) %10.0f %8.2f (%6.2f) %10.0f %6.2fx (%5.2fx) %s\n", r.model.c_str(),
+                r.vertices, r.prep_faces, r.prep_removed, r.prep_seconds, r.prep_cpu, r.prep_removed / r.prep_seconds,
+                r.plain_seconds, r.plain_cpu, r.plain_removed / r.plain_seconds, ratio, cpu_ratio, goal.c_str());
   }
   return 0;
 }

@@ -60,8 +60,11 @@ class RecheckingDecimaterT : public OpenMesh::Decimater::BaseDecimaterT<MeshT> {
   using Heap = OpenMesh::Utils::HeapT<VertexHandle, HeapInterface>;
 
   void heap_vertex(Heap& heap, VertexHandle v);
+  bool collapse_legal(const CollapseInfo& ci);
+  bool link_condition(const CollapseInfo& ci);
 
   MeshT& mesh_;
+  std::vector<VertexHandle> ring_;
   Module* priority_module_ = nullptr;
   std::vector<float> priority_;
   std::vector<int> heap_position_;
@@ -71,12 +74,55 @@ class RecheckingDecimaterT : public OpenMesh::Decimater::BaseDecimaterT<MeshT> {
   bool stopped_early_ = false;
 };
 
+// BaseDecimaterT::is_collapse_legal, test for test, with TriConnectivity::is_collapse_ok done
+// here: OpenMesh 9's looks a property up by name and allocates on every call, a third of the
+// whole decimation time. The tests replay every removal through OpenMesh's own is_collapse_ok.
+template <class MeshT>
+bool RecheckingDecimaterT<MeshT>::collapse_legal(const CollapseInfo& ci) {
+  if (mesh_.status(ci.v0).locked()) return false;
+  if (!link_condition(ci)) return false;
+  // Collapsing would leave the two valence-3 vertices vl, vr joined twice.
+  if (ci.vl.is_valid() && ci.vr.is_valid() && mesh_.valence(ci.vl) == 3 && mesh_.valence(ci.vr) == 3 &&
+      mesh_.find_halfedge(ci.vl, ci.vr).is_valid())
+    return false;
+  if (mesh_.status(ci.v0).feature() && !mesh_.status(mesh_.edge_handle(ci.v0v1)).feature()) return false;
+  if (mesh_.is_boundary(ci.v0)) {
+    if (!mesh_.is_boundary(ci.v1)) return false;
+    if (ci.vl.is_valid() && ci.vr.is_valid()) return false;
+  }
+  // v0 needs at least two faces.
+  return mesh_.cw_rotated_halfedge_handle(mesh_.cw_rotated_halfedge_handle(ci.v0v1)) != ci.v0v1;
+}
+
+template <class MeshT>
+bool RecheckingDecimaterT<MeshT>::link_condition(const CollapseInfo& ci) {
+  if (mesh_.status(mesh_.edge_handle(ci.v0v1)).deleted() || mesh_.status(ci.v0).deleted() ||
+      mesh_.status(ci.v1).deleted())
+    return false;
+  // Neither triangle at the edge may have its two other edges on the boundary.
+  for (auto h : {ci.v0v1, ci.v1v0}) {
+    if (mesh_.is_boundary(h)) continue;
+    const auto h1 = mesh_.next_halfedge_handle(h), h2 = mesh_.next_halfedge_handle(h1);
+    if (mesh_.is_boundary(mesh_.opposite_halfedge_handle(h1)) && mesh_.is_boundary(mesh_.opposite_halfedge_handle(h2)))
+      return false;
+  }
+  if (ci.vl == ci.vr) return false;  // equal, or both missing
+  // The one-rings of v0 and v1 may share only vl and vr.
+  ring_.clear();
+  for (auto w : mesh_.vv_range(ci.v1)) ring_.push_back(w);
+  for (auto w : mesh_.vv_range(ci.v0))
+    if (w != ci.vl && w != ci.vr && std::find(ring_.begin(), ring_.end(), w) != ring_.end()) return false;
+  // An edge between two boundary vertices must be a boundary edge.
+  return !(mesh_.is_boundary(ci.v0) && mesh_.is_boundary(ci.v1) && !mesh_.is_boundary(ci.v0v1) &&
+           !mesh_.is_boundary(ci.v1v0));
+}
+
 template <class MeshT>
 void RecheckingDecimaterT<MeshT>::heap_vertex(Heap& heap, VertexHandle v) {
   candidates_.clear();
   for (auto h : mesh_.voh_range(v)) {
     CollapseInfo ci(mesh_, h);
-    if (!this->is_collapse_legal(ci)) continue;
+    if (!collapse_legal(ci)) continue;
     const float prio = priority_module_ ? priority_module_->collapse_priority(ci) : 0.0f;
     if (prio >= 0.0f) candidates_.push_back({prio, h});
   }
@@ -133,7 +179,7 @@ std::size_t RecheckingDecimaterT<MeshT>::decimate_to_faces(std::size_t n_faces) 
     CollapseInfo ci(mesh_, target_[static_cast<std::size_t>(v.idx())]);
     // The one change from DecimaterT: ask topology and every module again, since the mesh may
     // have moved on, and look for another target if the answer changed.
-    if (!this->is_collapse_legal(ci) || this->collapse_priority(ci) < 0.0f) {
+    if (!collapse_legal(ci) || this->collapse_priority(ci) < 0.0f) {
       heap_vertex(heap, v);
       continue;
     }
