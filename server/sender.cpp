@@ -64,7 +64,7 @@ void Sender::do_send() {
   if (stopped_) return;
   const auto& cycle = carousel_->cycle();
   const auto now = Pacer::Clock::now();
-  // Everything the bucket allows now goes out, in batches; then sleep until the next one may.
+  // Everything the bucket allows now goes out, in sendmmsg batches of kBatch.
   std::size_t sent_now = 0;
   std::size_t batch = 0;
   while (sent_now < 4 * kBatch && pacer_.try_send(cycle[next_].size(), now)) {
