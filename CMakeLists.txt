@@ -60,6 +60,8 @@ add_subdirectory(client)
 
 enable_testing()
 add_subdirectory(tests)
+# Benchmarks are built on demand (cmake --build build --target bench_rebuild ...), not by
+# setup or CI: CGAL's peer alone is minutes of compile time.
 if(MESHCAST_BENCH AND NOT MESHCAST_FUZZ)
-  add_subdirectory(bench)
+  add_subdirectory(bench EXCLUDE_FROM_ALL)
 endif()
