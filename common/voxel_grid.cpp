@@ -226,7 +226,20 @@ bool VoxelGrid::search(const Point& p, Test&& test, double& best) {
   if (entries_ == 0) return false;
   const std::uint32_t stamp = next_stamp();
   const auto c = cell_of(p);
+  // Squared distance from p to voxel (x, y, z): a voxel farther than the best face so far
+  // cannot list a closer one (a closer face has a point in the ball, which that voxel misses).
+  auto voxel_sq = [&](int x, int y, int z) {
+    const int v[3] = {x, y, z};
+    double d2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double lo = origin_[a] + v[a] * cell_, hi = lo + cell_;
+      const double d = p[a] < lo ? lo - p[a] : (p[a] > hi ? p[a] - hi : 0.0);
+      d2 += d * d;
+    }
+    return d2;
+  };
   auto visit = [&](int x, int y, int z) {
+    if (best < std::numeric_limits<double>::infinity() && voxel_sq(x, y, z) > best) return;
     for (std::uint32_t k = heads_[index(x, y, z)]; k != kNone; k = blocks_[k].next) {
       const Block& b = blocks_[k];
       for (std::uint32_t i = 0; i < b.count; ++i) {
@@ -274,7 +287,17 @@ std::optional<FaceHit> VoxelGrid::nearest_face(const Mesh& mesh, const Point& p)
   auto test = [&](std::uint32_t id) {
     const Mesh::FaceHandle f(static_cast<int>(id));
     const auto v = face_corners(mesh, f);
-    const auto cp = closest_point_on_triangle(p, mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]));
+    const Point &a = mesh.point(v[0]), &b = mesh.point(v[1]), &c = mesh.point(v[2]);
+    // The triangle's bounding box is no farther than the triangle: most candidates fail this
+    // cheap bound and skip the exact distance (the margin keeps rounding from changing ties).
+    double box_sq = 0;
+    for (int i = 0; i < 3; ++i) {
+      const double lo = std::min({a[i], b[i], c[i]}), hi = std::max({a[i], b[i], c[i]});
+      const double d = p[i] < lo ? lo - p[i] : (p[i] > hi ? p[i] - hi : 0.0);
+      box_sq += d * d;
+    }
+    if (box_sq > best * (1 + 1e-9)) return;
+    const auto cp = closest_point_on_triangle(p, a, b, c);
     if (cp.squared_distance < best) {
       best = cp.squared_distance;
       hit.face = f;
