@@ -97,10 +97,13 @@ SurfaceDistance surface_distance(const Mesh& mesh, const Mesh& reference, std::s
   bool any = false;
   grow(box, mesh, any);
   grow(box, reference, any);
-  // Both grids span both meshes, so every sample lies inside the grid it queries.
-  VoxelGrid to_reference(box, area_of(reference), reference.n_faces());
+  // Both grids span both meshes, so every sample lies inside the grid it queries. The grids
+  // are sized for 8× the face count: voxels of ~2.5 face areas instead of 20, so a query
+  // tests a few faces instead of dozens (the grid is short-lived; memory does not matter here).
+  constexpr std::size_t kFiner = 8;
+  VoxelGrid to_reference(box, area_of(reference), kFiner * reference.n_faces());
   to_reference.add_all(reference);
-  VoxelGrid to_mesh(box, area_of(mesh), mesh.n_faces());
+  VoxelGrid to_mesh(box, area_of(mesh), kFiner * mesh.n_faces());
   to_mesh.add_all(mesh);
 
   SurfaceDistance out;
