@@ -105,7 +105,8 @@ Quality rebuild(const Model& m, const std::vector<client::StreamPoint>& points, 
   return {d.hausdorff, d.rms};
 }
 
-void lossless_quality(const std::string& name) {
+// `samples` per direction for the surface distance (0: the metric's default, 4 × faces).
+void lossless_quality(const std::string& name, std::size_t samples = 0) {
   const Model& m = model(name);
   const auto& s = m.decomposition.stream;
   auto engine = make_engine(s);
@@ -114,7 +115,7 @@ void lossless_quality(const std::string& name) {
   EXPECT_TRUE(mesh_is_valid(engine.mesh()));
   EXPECT_EQ(st.inserted + st.coincident + st.rejected, s.vertices.size());
   EXPECT_LT(st.rejected, s.vertices.size() / 500 + 1) << "rejected points";
-  const auto d = geometry::surface_distance(engine.mesh(), m.input);
+  const auto d = geometry::surface_distance(engine.mesh(), m.input, samples);
   ::testing::Test::RecordProperty("hausdorff", std::to_string(d.hausdorff));
   ::testing::Test::RecordProperty("rms", std::to_string(d.rms));
   std::printf("%s lossless: hausdorff %.4f%% rms %.5f%% (%zu inserted, %zu flips, %.0f bytes/vertex)\n", name.c_str(),
@@ -129,7 +130,9 @@ void lossless_quality(const std::string& name) {
 
 TEST(RebuildEngineQuality, LosslessFandisk) { lossless_quality("fandisk"); }
 TEST(RebuildEngineQuality, LosslessElephant) { lossless_quality("elephant"); }
-TEST(RebuildEngineQuality, LosslessBunny00) { lossless_quality("bunny00"); }
+// 100k samples (not the default 300k): each of bunny's 75k faces still gets one or more and
+// every vertex is sampled; the measured figures sit 30× (H) and 100× (RMS) under the bounds.
+TEST(RebuildEngineQuality, LosslessBunny00) { lossless_quality("bunny00", 100000); }
 
 TEST(RebuildEngineQuality, FandiskKeepsEveryFeatureEdge) {
   const Model& m = model("fandisk");
@@ -193,10 +196,17 @@ TEST(RebuildEngineQuality, RmsGrowsWithLoss) {
   const auto& s = m.decomposition.stream;
   std::vector<double> rms;
   for (int step = 0; step <= 9; ++step) {
-    // Two seeds per level keep one unlucky drop pattern from making a reversal.
+    // Two seeds per level keep one unlucky drop pattern from making a reversal; at 0% both
+    // seeds receive the same points, so that level is rebuilt once. 50k samples per direction
+    // (the metric's default for elephant) give 9+ per face, plenty for an RMS.
     double sum = 0;
-    for (unsigned seed : {7u, 8u}) sum += rebuild(m, received(s, step / 10.0, seed), 100000).rms;
-    rms.push_back(sum / 2);
+    int runs = 0;
+    for (unsigned seed : {7u, 8u}) {
+      if (step == 0 && runs > 0) break;
+      sum += rebuild(m, received(s, step / 10.0, seed), 50000).rms;
+      ++runs;
+    }
+    rms.push_back(sum / runs);
     std::printf("loss %d%%: rms %.5f%%\n", step * 10, 100 * rms.back());
   }
   for (std::size_t i = 1; i < rms.size(); ++i) EXPECT_GE(rms[i], 0.85 * rms[i - 1]) << "reversal at " << i * 10 << "%";
