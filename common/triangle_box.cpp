@@ -66,6 +66,14 @@ TriangleBoxTester::TriangleBoxTester(const Point& half, const Point& a, const Po
   }
 }
 
+bool TriangleBoxTester::overlaps_within_bounds(const Point& center) const {
+  for (int i = 3; i < axes_; ++i) {
+    const double pc = axis_[i] | center;
+    if (lo_[i] - pc > radius_[i] || hi_[i] - pc < -radius_[i]) return false;
+  }
+  return true;
+}
+
 bool TriangleBoxTester::overlaps(const Point& center) const {
   for (int i = 0; i < axes_; ++i) {
     const double pc = axis_[i] | center;

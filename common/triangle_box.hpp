@@ -17,6 +17,9 @@ class TriangleBoxTester {
  public:
   TriangleBoxTester(const Point& half, const Point& a, const Point& b, const Point& c);
   bool overlaps(const Point& center) const;
+  // For a box already known to meet the triangle's bounding box (a voxel in its cell range):
+  // the three box-normal axes cannot separate it, so only the plane and edge axes are tested.
+  bool overlaps_within_bounds(const Point& center) const;
 
  private:
   int axes_ = 0;

@@ -134,7 +134,10 @@ void VoxelGrid::for_each_voxel_of(const Point& a, const Point& b, const Point& c
       for (int x = l[0]; x <= h[0]; ++x) {
         const Point center(origin_[0] + (x + 0.5) * cell_, origin_[1] + (y + 0.5) * cell_,
                            origin_[2] + (z + 0.5) * cell_);
-        if (tester.overlaps(center)) {
+        // The voxel lies in the face's cell range, so the box axes pass: skip them. A face
+        // clamped into the grid from outside may be listed more widely (harmless, and add
+        // and remove agree).
+        if (tester.overlaps_within_bounds(center)) {
           visit(index(x, y, z));
           any = true;
         }
