@@ -340,11 +340,25 @@ bool write_mesh(const Mesh& mesh, const std::string& path, MeshFormat format, st
     if (error) *error = path + ": cannot open for writing";
     return false;
   }
+  // OpenMesh's exporters index vertices by handle, so deleted elements must go first.
+  const auto has_deleted = [&] {
+    if (!mesh.has_vertex_status() || !mesh.has_face_status()) return false;
+    for (auto v : mesh.all_vertices())
+      if (mesh.status(v).deleted()) return true;
+    for (auto f : mesh.all_faces())
+      if (mesh.status(f).deleted()) return true;
+    return false;
+  };
+  std::optional<Mesh> compact;
+  if (has_deleted()) {
+    compact.emplace(mesh);
+    compact->garbage_collection();
+  }
   bool ok = false;
   {
     OmerrCapture capture;
     // Ascii precision 10: dequantized 24-bit positions keep their value.
-    ok = OpenMesh::IO::write_mesh(mesh, out, std::string(".") + extension(format), options, 10);
+    ok = OpenMesh::IO::write_mesh(compact ? *compact : mesh, out, std::string(".") + extension(format), options, 10);
   }
   out.flush();
   if (!ok || !out) {

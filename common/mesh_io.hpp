@@ -34,7 +34,7 @@ const char* extension(MeshFormat format);
 
 // PLY and STL binary, OBJ and OFF ascii. The format is given, not taken from `path`, so
 // callers can write to a temporary name and rename it into place (this function does not).
-// `mesh` must have no deleted elements (garbage-collect first). On failure, `error` names why.
+// Deleted elements are left out (on a compacted copy). On failure, `error` names why.
 bool write_mesh(const Mesh& mesh, const std::string& path, MeshFormat format, std::string* error);
 
 }  // namespace meshcast::geometry

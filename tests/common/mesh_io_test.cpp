@@ -132,7 +132,15 @@ TEST_F(MeshIo, EveryFormatRoundTrips) {
         EXPECT_LT((model.mesh.point(v) - back.mesh.point(v)).norm(), 1e-6) << path;
     }
   }
+  // A mesh with deleted elements (as after collapses) is written without them.
+  Mesh collapsed = model.mesh;
+  collapsed.delete_face(*collapsed.faces().begin(), true);
   std::string error;
+  const auto partial = (dir_ / "partial.off").string();
+  ASSERT_TRUE(meshcast::geometry::write_mesh(collapsed, partial, MeshFormat::off, &error)) << error;
+  const auto back = meshcast::geometry::read_mesh(partial);
+  ASSERT_TRUE(back.ok()) << back.error;
+  EXPECT_EQ(back.mesh.n_faces(), model.mesh.n_faces() - 1);
   EXPECT_FALSE(meshcast::geometry::write_mesh(model.mesh, (dir_ / "no/such/dir/x.ply").string(), MeshFormat::ply, &error));
   EXPECT_FALSE(error.empty());
 }
