@@ -178,6 +178,10 @@ TEST(RebuildEngineQuality, FandiskKeepsEveryFeatureEdge) {
 
 // DISABLED: fails today on fandisk (50% loss RMS 0.0138% against 2 × 0.00616% for the lossless cut,
 // 12% over); elephant passes (0.128% against 2 × 0.075%). Re-enable once lossy feature lines improve.
+// Measured 2026-12-13 (engine stats, fandisk): lossy 2820 inserted, 0 rejected, 0 budget exhaustions,
+// 255 of 255 feature points split a feature edge (no fallback); the cut: 348 of 348. So neither
+// budget, rejection nor feature fallback explains it: the lossy set has fewer feature points and
+// finer-level points whose coarser neighbours never arrived.
 TEST(RebuildEngineQuality, DISABLED_HalfLossIsWithinTwiceTheLosslessCut) {
   for (const char* name : {"fandisk", "elephant"}) {
     const Model& m = model(name);
@@ -215,6 +219,9 @@ TEST(RebuildEngineQuality, RmsGrowsWithLoss) {
 
 // DISABLED: fails today on elephant (random order RMS 0.0495% against 0.0239% in stream order);
 // fandisk passes (0.00042% against 0.00054%). Re-enable once the engine is less order-sensitive there.
+// Measured 2026-12-13 (elephant, stream vs random order): rejected 0 vs 2, flip budget exhausted
+// 5 vs 14 insertions, feature fallbacks 2 vs 9 (of 111 feature points), edge splits 68 vs 102:
+// in random order more points land beside (not above) their nearest triangle.
 TEST(RebuildEngineQuality, DISABLED_RandomPermutationIsCloseToStreamOrder) {
   for (const char* name : {"fandisk", "elephant"}) {
     const Model& m = model(name);
