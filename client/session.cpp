@@ -177,7 +177,7 @@ void Session::adopt(std::uint64_t id, const proto::Announce& announce, Event& ev
   candidate_streak_ = 0;
   candidate_announces_ = 0;
 
-  std::vector<Pending> pending = std::move(pending_);
+  std::vector<detail::PendingDatagram> pending = std::move(pending_);
   pending_.clear();
   pending_bytes_ = 0;
   for (auto& held : pending) {
@@ -228,7 +228,7 @@ Session::Outcome Session::on_base(std::span<const std::uint8_t> payload, Event& 
   auto decoded = proto::decode_base_fragment(payload);
   if (!decoded) return {Verdict::invalid, decoded.error()};
   const proto::BaseFragment& f = *decoded;
-  Current& c = *current_;
+  detail::SessionProgress& c = *current_;
   const proto::Announce& a = c.announce;
   // A forged fragment that fixed the wrong size would shut out the real ones: after
   // many disagreements, forget what was collected and start again.
@@ -270,7 +270,7 @@ Session::Outcome Session::on_base(std::span<const std::uint8_t> payload, Event& 
 }
 
 Session::Outcome Session::assemble(Event& event) {
-  Current& c = *current_;
+  detail::SessionProgress& c = *current_;
   const proto::Announce& a = c.announce;
   Outcome failure{Verdict::invalid, Error::bad_crc, true};
   if (proto::crc32c(c.blob) == a.base_blob_crc) {
@@ -295,7 +295,7 @@ Session::Outcome Session::assemble(Event& event) {
 }
 
 void Session::reset_fragments() {
-  Current& c = *current_;
+  detail::SessionProgress& c = *current_;
   c.have_fragment.assign(c.announce.base_fragments, false);
   c.fragments_held = 0;
   c.fragment_size = 0;
@@ -305,7 +305,7 @@ void Session::reset_fragments() {
 Session::Outcome Session::on_vertices(std::span<const std::uint8_t> payload, Event& event) {
   auto decoded = proto::decode_vertex_packet(payload);
   if (!decoded) return {Verdict::invalid, decoded.error()};
-  Current& c = *current_;
+  detail::SessionProgress& c = *current_;
   const proto::Announce& a = c.announce;
   const proto::VertexPacket& p = *decoded;
   const Outcome mismatch{Verdict::invalid, Error::index_out_of_range, true};
@@ -333,7 +333,7 @@ Session::Outcome Session::on_vertices(std::span<const std::uint8_t> payload, Eve
 }
 
 void Session::mark(const proto::VertexPacket& packet) {
-  Current& c = *current_;
+  detail::SessionProgress& c = *current_;
   c.have_packet[packet.packet_index] = true;
   ++c.packets_held;
   c.vertices_held += packet.vertices.size();

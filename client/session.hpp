@@ -66,6 +66,30 @@ struct SessionCounters {
   std::array<std::uint64_t, 16> invalid_by_error{};  // indexed by proto::Error
 };
 
+namespace detail {
+// One adopted session's collection state (outside Session so std::optional sees it
+// complete: clang rejects optional of a nested class with member initializers).
+struct SessionProgress {
+  std::uint64_t id = 0;
+  proto::Announce announce;
+  std::vector<std::uint8_t> blob;
+  std::vector<bool> have_fragment;
+  std::uint32_t fragments_held = 0;
+  std::uint32_t fragment_size = 0;      // learnt from the first non-last fragment; all must agree
+  std::uint32_t last_offset = 0;        // of the last fragment, once held
+  std::uint64_t fragment_mismatches = 0;
+  std::vector<bool> have_packet;
+  std::uint32_t packets_held = 0;
+  std::uint64_t vertices_held = 0;
+  std::vector<proto::VertexPacket> early;  // vertex packets waiting for the base mesh
+  std::optional<std::uint32_t> last_sequence;
+};
+struct PendingDatagram {
+  std::uint64_t id = 0;
+  std::vector<std::uint8_t> bytes;
+};
+}  // namespace detail
+
 // Collects one broadcast session from datagrams: validates every packet against the
 // announcement, assembles the base mesh, and hands out each vertex packet exactly once.
 class Session {
@@ -85,26 +109,6 @@ class Session {
   std::size_t buffered_bytes() const { return buffered_bytes_ + pending_bytes_; }
 
  private:
-  struct Current {
-    std::uint64_t id = 0;
-    proto::Announce announce;
-    std::vector<std::uint8_t> blob;
-    std::vector<bool> have_fragment;
-    std::uint32_t fragments_held = 0;
-    std::uint32_t fragment_size = 0;      // learnt from the first non-last fragment; all must agree
-    std::uint32_t last_offset = 0;        // of the last fragment, once held
-    std::uint64_t fragment_mismatches = 0;
-    std::vector<bool> have_packet;
-    std::uint32_t packets_held = 0;
-    std::uint64_t vertices_held = 0;
-    std::vector<proto::VertexPacket> early;  // vertex packets waiting for the base mesh
-    std::optional<std::uint32_t> last_sequence;
-  };
-  struct Pending {
-    std::uint64_t id = 0;
-    std::vector<std::uint8_t> bytes;
-  };
-
   struct Outcome {
     Verdict verdict = Verdict::accepted;
     proto::Error error = proto::Error::none;
@@ -130,8 +134,8 @@ class Session {
 
   SessionOptions options_;
   SessionState state_ = SessionState::listening;
-  std::optional<Current> current_;
-  std::vector<Pending> pending_;          // datagrams of a session not yet adopted
+  std::optional<detail::SessionProgress> current_;
+  std::vector<detail::PendingDatagram> pending_;          // datagrams of a session not yet adopted
   std::size_t pending_bytes_ = 0;
   std::size_t buffered_bytes_ = 0;        // early vertex packets of the current session
   std::optional<std::uint64_t> candidate_;
