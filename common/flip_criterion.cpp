@@ -21,11 +21,23 @@ Point unit(const Point& v) {
   return n > 0 ? v / n : Point(0, 0, 0);
 }
 
-// Largest cosine of the three interior angles: the smallest angle has the largest cosine.
-double max_corner_cos(const Point& a, const Point& b, const Point& c) {
-  const Point ab = unit(b - a), bc = unit(c - b), ca = unit(a - c);
+// Largest cosine of the three interior angles of the triangle whose unit side directions
+// are ab, bc, ca (in order around it): the smallest angle has the largest cosine.
+double max_corner_cos(const Point& ab, const Point& bc, const Point& ca) {
   return std::max({-(ab | ca), -(bc | ab), -(ca | bc)});
 }
+
+// The quad's six side directions, each normalised once (the four triangles share them; a
+// reversed side is the exact negation, so the cosines are bit for bit those of normalising
+// each triangle's sides on its own).
+struct QuadSides {
+  Point ab, bc, ca, ad, db, dc;
+  explicit QuadSides(const FlipQuad& q)
+      : ab(unit(q.b - q.a)), bc(unit(q.c - q.b)), ca(unit(q.a - q.c)), ad(unit(q.d - q.a)), db(unit(q.b - q.d)),
+        dc(unit(q.c - q.d)) {}
+  double now() const { return std::max(max_corner_cos(ab, bc, ca), max_corner_cos(-ab, ad, db)); }
+  double flipped() const { return std::max(max_corner_cos(ad, dc, ca), max_corner_cos(db, bc, -dc)); }
+};
 
 // Everything the rules look at, computed once per quad. Angles are compared through their
 // cosines (monotonic on [0°, 180°]), so the hot path needs no trigonometry.
@@ -48,8 +60,8 @@ struct QuadGeometry {
   double crease_cos(bool flipped) const { return flipped ? (n_adc | n_dbc) : (n_abc | n_bad); }
   double ratio(bool flipped) const { return flipped ? area_ratio(adc, dbc) : area_ratio(abc, bad); }
   double min_angle_cos(bool flipped) const {
-    return flipped ? std::max(max_corner_cos(q.a, q.d, q.c), max_corner_cos(q.d, q.b, q.c))
-                   : std::max(max_corner_cos(q.a, q.b, q.c), max_corner_cos(q.b, q.a, q.d));
+    const QuadSides sides(q);
+    return flipped ? sides.flipped() : sides.now();
   }
   // Sides c-a, b-c, a-d, d-b belong to these inner triangles before and after the flip.
   const Point& inner(int side, bool flipped) const {
@@ -103,7 +115,8 @@ FlipDecision min_angle_rule_of(const QuadGeometry& g, double max_crease_deg) {
   const double flat = std::cos(max_crease_deg / kDeg);
   if (!(g.crease_cos(false) > flat) || !(g.crease_cos(true) > flat)) return FlipDecision::keep;
   // A margin keeps co-circular quads from flipping back and forth.
-  return g.min_angle_cos(true) < g.min_angle_cos(false) - 1e-12 ? FlipDecision::flip : FlipDecision::keep;
+  const QuadSides sides(g.q);
+  return sides.flipped() < sides.now() - 1e-12 ? FlipDecision::flip : FlipDecision::keep;
 }
 
 bool valid(const QuadGeometry& g) {
