@@ -15,3 +15,4 @@ endfunction()
 
 meshcast_fuzzer(packet meshcast_proto)
 meshcast_fuzzer(stream_file meshcast_proto)
+meshcast_fuzzer(session meshcast_client meshcast_server)

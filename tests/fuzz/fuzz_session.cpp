@@ -1,0 +1,134 @@
+// libFuzzer target: arbitrary sequences of datagrams into the client session state machine.
+// The input is a list of records [mode u8][length u16 LE][bytes]; by mode a record is raw
+// bytes, bytes framed with a valid CRC, or a datagram of a real broadcast, as is or mutated,
+// so that the fuzzer reaches every state. Checked: no crash, the buffer cap holds, a vertex
+// packet is handed out at most once per session and never before its base mesh.
+#include <cstdint>
+#include <cstdlib>
+#include <set>
+#include <span>
+#include <vector>
+
+#include "client/session.hpp"
+#include "proto/datagram.hpp"
+#include "proto/packetizer.hpp"
+#include "server/carousel.hpp"
+
+using namespace meshcast;
+
+namespace {
+
+void check(bool ok) {
+  if (!ok) std::abort();
+}
+
+proto::Stream grid_stream(std::uint32_t side, std::uint32_t vertices, std::uint32_t seed) {
+  proto::Stream s;
+  s.model_name = "fuzz" + std::to_string(seed);
+  s.box = {{0, 0, 0}, {1, 1, 1}};
+  s.chunk_size = 40;
+  const std::uint32_t step = 65535 / (side - 1);
+  for (std::uint32_t y = 0; y < side; ++y)
+    for (std::uint32_t x = 0; x < side; ++x) {
+      s.base.positions.push_back({x * step, y * step, seed});
+      s.base.feature_vertex.push_back(x == 0);
+    }
+  for (std::uint32_t y = 0; y + 1 < side; ++y)
+    for (std::uint32_t x = 0; x + 1 < side; ++x) {
+      const std::uint32_t v = y * side + x;
+      s.base.faces.push_back({v, v + 1, v + side});
+      s.base.faces.push_back({v + 1, v + side + 1, v + side});
+    }
+  std::uint32_t state = seed * 2654435761u + 1;
+  for (std::uint32_t i = 0; i < vertices; ++i) {
+    state = state * 1664525u + 1013904223u;
+    s.vertices.push_back({{state >> 16, (state >> 8) & 0xFFFF, 7}, (state & 3) == 0});
+  }
+  return s;
+}
+
+struct Known {
+  std::vector<std::vector<std::uint8_t>> datagrams;  // two real broadcasts' cycles
+  std::uint64_t sessions[2] = {0, 0};
+};
+
+const Known& known() {
+  static const Known k = [] {
+    Known out;
+    for (std::uint32_t seed : {1u, 2u}) {
+      const server::Carousel carousel(proto::packetize(grid_stream(9 + seed, 200, seed), 512), 2, 1'000'000);
+      out.datagrams.insert(out.datagrams.end(), carousel.cycle().begin(), carousel.cycle().end());
+      out.sessions[seed - 1] = carousel.session_id();
+    }
+    return out;
+  }();
+  return k;
+}
+
+std::vector<std::uint8_t> make_datagram(std::uint8_t mode, std::span<const std::uint8_t> bytes) {
+  const auto& datagrams = known().datagrams;
+  switch (mode % 4) {
+    case 0:
+      return {bytes.begin(), bytes.end()};
+    case 1: {
+      const auto payload = bytes.first(std::min(bytes.size(), proto::kMaxPacketSize - 28));
+      const proto::Header header{static_cast<proto::PacketType>(1 + (mode >> 2) % 3), 0,
+                                 known().sessions[(mode >> 4) & 1u], (mode >> 5) & 7u};
+      return proto::frame(header, payload);
+    }
+    case 2: {
+      const std::size_t index = bytes.size() >= 2 ? (bytes[0] | (bytes[1] << 8)) : (bytes.empty() ? 0 : bytes[0]);
+      return datagrams[index % datagrams.size()];
+    }
+    default: {
+      if (bytes.size() < 3) return {};
+      const auto& original = datagrams[(bytes[0] | (bytes[1] << 8)) % datagrams.size()];
+      auto frame = proto::unframe(original);
+      if (!frame) return {};
+      // Mutate the payload, then give it a valid CRC: a hostile sender that knows the session.
+      std::vector<std::uint8_t> payload(frame->payload.begin(), frame->payload.end());
+      if (payload.empty()) return original;
+      const std::size_t at = bytes[2] % payload.size();
+      for (std::size_t i = 3; i < bytes.size() && at + i - 3 < payload.size(); ++i) payload[at + i - 3] ^= bytes[i];
+      return proto::frame(frame->header, payload);
+    }
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  client::SessionOptions options;
+  options.buffer_bytes = 256 * 1024;
+  options.takeover_datagrams = 8;
+  client::Session session(options);
+  std::set<std::uint32_t> delivered;
+  bool have_base = false;
+  std::size_t pos = 0;
+  while (pos + 3 <= size) {
+    const std::uint8_t mode = data[pos];
+    const std::size_t length = std::min<std::size_t>(data[pos + 1] | (data[pos + 2] << 8), size - pos - 3);
+    const auto datagram = make_datagram(mode, std::span(data + pos + 3, length));
+    pos += 3 + length;
+
+    auto event = session.push(datagram);
+    if (event.session_changed) {
+      delivered.clear();
+      have_base = false;
+    }
+    if (event.base) have_base = true;
+    check(event.vertices.empty() || have_base);
+    for (const auto& packet : event.vertices) check(delivered.insert(packet.packet_index).second);
+    check(session.buffered_bytes() <= options.buffer_bytes);
+    const auto& k = session.counters();
+    // Each datagram is counted once: at once, or when a held one is replayed or discarded.
+    check(k.packets_accepted + k.packets_duplicate + k.packets_invalid + k.packets_other_session +
+              k.packets_buffer_dropped <= k.packets_received);
+    if (const auto* a = session.announce()) {
+      check(session.vertex_packets_received() <= a->vertex_packets);
+      check(session.vertices_received() <= a->stream_vertices);
+      if (session.state() == client::SessionState::complete) check(session.vertex_packets_received() == a->vertex_packets);
+    }
+  }
+  return 0;
+}
