@@ -2,6 +2,9 @@
 // models and a >= 1M-vertex stream (Loop-subdivided fandisk), beside the floor (bare OpenMesh
 // 1-to-3 splits) and the unhinted peer (CGAL Advancing Front Surface Reconstruction) on the
 // same received points, at 0% and 50% loss. Prints one table with the targets.
+// On a shared, loaded machine single runs vary by 1.5× or more: compare engine/s against the
+// floor columns of the same run, and interleave before/after binaries (2026-12-13, load ~11:
+// bunny00 0% engine/floor-seq was 1.25–1.54% before the grid pruning and 1.59–1.60% after).
 #include <CGAL/Advancing_front_surface_reconstruction.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <time.h>
