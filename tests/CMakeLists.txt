@@ -22,6 +22,18 @@ if(NOT MESHCAST_FUZZ)
   meshcast_test_folder(common meshcast_common)
   meshcast_test_folder(server meshcast_server)
   meshcast_test_folder(client meshcast_client meshcast_server)
+  # Tests that run the daemons need them built, even when only the tests are built.
+  add_dependencies(server_tests meshcast-server meshcast-prep)
+  add_dependencies(client_tests meshcast-client meshcast-server meshcast-prep meshcast-sim)
 endif()
 
 add_subdirectory(fuzz)
+
+# The namespace demo network (issue 7): root only; exit 77 marks it skipped elsewhere.
+if(NOT MESHCAST_FUZZ AND NOT MESHCAST_SANITIZE)
+  add_test(NAME netns_demo_network
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns/demo-network --check --out ${CMAKE_BINARY_DIR}/netns
+                   --model ${MESHCAST_TEST_DATA}/elephant.off)
+  set_tests_properties(netns_demo_network PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS netns
+                       ENVIRONMENT MESHCAST_BIN_DIR=${CMAKE_BINARY_DIR}/bin RUN_SERIAL TRUE)
+endif()
