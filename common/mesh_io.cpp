@@ -32,19 +32,18 @@ std::string lower(std::string_view s) {
   return out;
 }
 
-// OpenMesh reports what it skipped only on its own error stream; capture it during a read
-// so it becomes our one clear line instead of noise on stderr.
+// OpenMesh reports what it skipped only on its error stream omerr(), which writes to std::cerr.
+// During a read, std::cerr's buffer is swapped for a string so the complaints become our one
+// clear line instead of noise. (omerr's own connect/disconnect leaks a target per call.)
 class OmerrCapture {
  public:
   OmerrCapture() {
     omerr().flush();
-    had_cerr_ = omerr().disconnect(std::cerr);
-    omerr().connect(captured_);
+    previous_ = std::cerr.rdbuf(captured_.rdbuf());
   }
   ~OmerrCapture() {
     omerr().flush();
-    omerr().disconnect(captured_);
-    if (had_cerr_) omerr().connect(std::cerr);
+    std::cerr.rdbuf(previous_);
   }
   OmerrCapture(const OmerrCapture&) = delete;
   OmerrCapture& operator=(const OmerrCapture&) = delete;
@@ -59,7 +58,7 @@ class OmerrCapture {
 
  private:
   std::ostringstream captured_;
-  bool had_cerr_ = false;
+  std::streambuf* previous_ = nullptr;
 };
 
 // What the file says it holds, where its format declares it.
