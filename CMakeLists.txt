@@ -19,6 +19,11 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 if(MESHCAST_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # GCC 12 under ASan reports a false maybe-uninitialized inside OpenMesh's Property.hh
+  # (std::vector<VectorT>::push_back); the Release build keeps the warning on.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
 endif()
 if(MESHCAST_FUZZ)
   # Everything is instrumented; only the fuzz targets link libFuzzer's main.
