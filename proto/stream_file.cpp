@@ -3,10 +3,10 @@
 #include <cstring>
 
 #include "proto/base_blob.hpp"
-#include "proto/bit_packer.hpp"
 #include "proto/byte_io.hpp"
 #include "proto/crc32c.hpp"
 #include "proto/fields.hpp"
+#include "proto/vertex_block.hpp"
 
 namespace meshcast::proto {
 
@@ -28,18 +28,7 @@ std::vector<std::uint8_t> encode_stream_file(const Stream& s) {
   b.u32(static_cast<std::uint32_t>(blob.size()));
   b.bytes(blob);
   b.u32(static_cast<std::uint32_t>(s.vertices.size()));
-  {
-    BitWriter flags(body);
-    for (const auto& v : s.vertices) flags.put(v.feature, 1);
-  }
-  {
-    BitWriter positions(body);
-    for (const auto& v : s.vertices) {
-      positions.put(v.position.x, s.quant_bits);
-      positions.put(v.position.y, s.quant_bits);
-      positions.put(v.position.z, s.quant_bits);
-    }
-  }
+  write_vertex_block(body, s.vertices, s.quant_bits);
 
   std::vector<std::uint8_t> out;
   out.reserve(kPreambleSize + body.size() + 4);
@@ -84,19 +73,10 @@ Result<Stream> decode_stream_file(std::span<const std::uint8_t> bytes) {
   if (b.failed()) return Error::truncated;
   if (n > kMaxStreamVertices) return Error::too_large;
   if (n > 0 && s.chunk_size == 0) return Error::count_out_of_range;
-  const std::size_t flag_bytes = packed_bytes(n, 1);
-  const std::size_t position_bytes = packed_bytes(std::uint64_t{n} * 3, s.quant_bits);
-  if (b.remaining() < flag_bytes + position_bytes) return Error::truncated;
-  if (b.remaining() != flag_bytes + position_bytes) return Error::bad_length;
-  BitReader flags(b.bytes(flag_bytes));
-  BitReader positions(b.bytes(position_bytes));
-  s.vertices.resize(n);
-  for (auto& v : s.vertices) v.feature = flags.get(1) != 0;
-  for (auto& v : s.vertices) {
-    v.position.x = positions.get(s.quant_bits);
-    v.position.y = positions.get(s.quant_bits);
-    v.position.z = positions.get(s.quant_bits);
-  }
+  const std::size_t block_bytes = vertex_block_bytes(n, s.quant_bits);
+  if (b.remaining() < block_bytes) return Error::truncated;
+  if (b.remaining() != block_bytes) return Error::bad_length;
+  s.vertices = read_vertex_block(b.bytes(block_bytes), n, s.quant_bits);
   return s;
 }
 

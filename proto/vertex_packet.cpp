@@ -1,16 +1,14 @@
 #include "proto/vertex_packet.hpp"
 
-#include "proto/bit_packer.hpp"
 #include "proto/byte_io.hpp"
 #include "proto/datagram.hpp"
 #include "proto/stream_file.hpp"
+#include "proto/vertex_block.hpp"
 
 namespace meshcast::proto {
 
 namespace {
-std::size_t body_bytes(std::size_t count, int quant_bits) {
-  return packed_bytes(count, 1) + packed_bytes(std::uint64_t{count} * 3, quant_bits);
-}
+std::size_t body_bytes(std::size_t count, int quant_bits) { return vertex_block_bytes(count, quant_bits); }
 }  // namespace
 
 std::vector<std::uint8_t> encode_vertex_packet(const VertexPacket& p) {
@@ -23,17 +21,7 @@ std::vector<std::uint8_t> encode_vertex_packet(const VertexPacket& p) {
   w.u16(static_cast<std::uint16_t>(p.vertices.size()));
   w.u8(p.quant_bits);
   w.u8(0);  // reserved
-  {
-    BitWriter flags(out);
-    for (const auto& v : p.vertices) flags.put(v.feature, 1);
-  }
-  BitWriter positions(out);
-  for (const auto& v : p.vertices) {
-    positions.put(v.position.x, p.quant_bits);
-    positions.put(v.position.y, p.quant_bits);
-    positions.put(v.position.z, p.quant_bits);
-  }
-  positions.flush();
+  write_vertex_block(out, p.vertices, p.quant_bits);
   return out;
 }
 
@@ -51,20 +39,11 @@ Result<VertexPacket> decode_vertex_packet(std::span<const std::uint8_t> payload)
   if (p.quant_bits < kMinQuantBits || p.quant_bits > kMaxQuantBits) return Error::bad_quant_bits;
   if (count == 0) return Error::count_out_of_range;
   if (std::uint64_t{p.first_rank} + count > kMaxStreamVertices) return Error::index_out_of_range;
-  const std::size_t flag_bytes = packed_bytes(count, 1);
   const std::size_t need = kVertexPacketHeaderSize + body_bytes(count, p.quant_bits);
   if (payload.size() < need) return Error::truncated;
   if (payload.size() != need) return Error::bad_length;
 
-  BitReader flags(payload.subspan(kVertexPacketHeaderSize, flag_bytes));
-  BitReader positions(payload.subspan(kVertexPacketHeaderSize + flag_bytes));
-  p.vertices.resize(count);
-  for (auto& v : p.vertices) v.feature = flags.get(1) != 0;
-  for (auto& v : p.vertices) {
-    v.position.x = positions.get(p.quant_bits);
-    v.position.y = positions.get(p.quant_bits);
-    v.position.z = positions.get(p.quant_bits);
-  }
+  p.vertices = read_vertex_block(payload.subspan(kVertexPacketHeaderSize), count, p.quant_bits);
   return p;
 }
 
