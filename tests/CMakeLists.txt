@@ -33,7 +33,7 @@ add_subdirectory(fuzz)
 if(NOT MESHCAST_FUZZ AND NOT MESHCAST_SANITIZE)
   add_test(NAME netns_demo_network
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns/demo-network --check --out ${CMAKE_BINARY_DIR}/netns
-                   --model ${MESHCAST_TEST_DATA}/elephant.off)
+                   --model ${MESHCAST_TEST_DATA}/fandisk.off)
   set_tests_properties(netns_demo_network PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS netns
                        ENVIRONMENT MESHCAST_BIN_DIR=${CMAKE_BINARY_DIR}/bin RUN_SERIAL TRUE)
 endif()
