@@ -1,6 +1,8 @@
 // Guards mesh file IO: malformed input is one clear error (truncation, bad indices, NaN,
 // non-manifold, empty), clean-up is counted, and every write format reads back.
 #include <gtest/gtest.h>
+
+#include "../temp_dir.hpp"
 #include <unistd.h>
 
 #include <filesystem>
@@ -15,21 +17,7 @@ namespace fs = std::filesystem;
 using meshcast::geometry::Mesh;
 using meshcast::geometry::MeshFormat;
 
-class MeshIo : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("meshcast_mesh_io_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) {
-    const auto path = (dir_ / name).string();
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
-  fs::path dir_;
-};
+class MeshIo : public meshcast::testing::TempDirTest {};
 
 const char* kSquare = "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2\n";
 

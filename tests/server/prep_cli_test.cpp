@@ -1,6 +1,8 @@
 // Guards the meshcast-prep command line: malformed input exits 2 with one line and writes
 // nothing; a good run writes a decodable .mcs and prints the JSON summary; --inspect reads it.
 #include <gtest/gtest.h>
+
+#include "../temp_dir.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -25,20 +27,8 @@ struct ToolRun {
   std::string out, err;
 };
 
-class PrepCli : public ::testing::Test {
+class PrepCli : public meshcast::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("meshcast_prep_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string write(const std::string& name, const std::string& text) {
-    const auto path = (dir_ / name).string();
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
   static std::string slurp(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -62,7 +52,6 @@ class PrepCli : public ::testing::Test {
     for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir_)) ++n;
     return n;
   }
-  fs::path dir_;
 };
 
 TEST_F(PrepCli, MalformedInputExits2AndWritesNothing) {
