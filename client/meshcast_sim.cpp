@@ -39,6 +39,7 @@ struct Options {
   std::uint32_t j = 1;
   double tune_in = 0;
   std::uint32_t cycles = 1;
+  std::size_t vertices = 0;
   std::string order = "stream";
   std::string out;
   std::string reference;
@@ -81,6 +82,8 @@ int run(const Options& o) {
     std::mt19937_64 rng(o.seed ^ 0x5eed0fde2ull);
     std::shuffle(stream.vertices.begin(), stream.vertices.end(), rng);
   }
+  // The lossless rebuild cut to N vertices: a client that heard only the first N of the stream.
+  if (o.vertices > 0 && o.vertices < stream.vertices.size()) stream.vertices.resize(o.vertices);
   const auto rate = common::parse_rate(o.rate);
   const auto packets = proto::packetize(stream, o.packet_size);
   const server::Carousel carousel(packets, o.j, *rate);
@@ -187,6 +190,8 @@ int main(int argc, char** argv) {
       ->type_name("FRACTION");
   app.add_option("--cycles", o.cycles, "listen for at most this many cycles (default 1)")
       ->check(CLI::Range(1u, 1u << 20))
+      ->type_name("N");
+  app.add_option("--vertices", o.vertices, "broadcast only the first N stream vertices (a cut of the stream)")
       ->type_name("N");
   app.add_option("--order", o.order, "vertex order: stream, or random (a seeded permutation)")
       ->check(CLI::IsMember({"stream", "random"}))
