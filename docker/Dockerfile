@@ -1,13 +1,20 @@
-# meshcast image: built by the project's own setup script from Debian packages only.
+# meshcast image: built by the project's own setup script (the README's command 1) from
+# Debian packages only; the runtime stage holds the tools, the demo models and the
+# runtime libraries, and runs as an unprivileged user.
 # Build from the repository root:  docker build -f docker/Dockerfile -t meshcast .
+# docker/check-build runs the build stage's RUN lines (as written here) in a debootstrap
+# chroot, so keep that stage to WORKDIR, ENV, COPY . and RUN.
 
 FROM debian:bookworm AS build
 WORKDIR /src
 COPY . /src
-RUN bash scripts/setup \
-    && cmake --install build --prefix /opt/meshcast \
-    && mkdir -p /opt/meshcast/share/meshcast/models \
-    && cp build/test-data/elephant.off build/test-data/fandisk.off /opt/meshcast/share/meshcast/models/
+# The test-only Dockerfile linter (npm) is not needed to build the image.
+ENV MESHCAST_SETUP_LINTER=no
+RUN bash scripts/setup
+RUN cmake --install build --prefix /opt/meshcast \
+    && install -d /opt/meshcast/share/meshcast/models \
+    && install -m 0644 build/test-data/elephant.off build/test-data/fandisk.off /opt/meshcast/share/meshcast/models/ \
+    && install -m 0644 docker/loss.nft /opt/meshcast/share/meshcast/
 
 FROM debian:bookworm AS runtime
 RUN apt-get update \
@@ -16,7 +23,8 @@ RUN apt-get update \
     && rm -rf /var/lib/apt/lists/*
 COPY --from=build /opt/meshcast /opt/meshcast
 ENV PATH=/opt/meshcast/bin:$PATH
-RUN useradd --system --home-dir /var/lib/meshcast --create-home meshcast
+RUN useradd --system --user-group --home-dir /var/lib/meshcast --create-home --shell /usr/sbin/nologin meshcast
 USER meshcast
 WORKDIR /var/lib/meshcast
-CMD ["meshcast-server", "--help"]
+# By default the image broadcasts fandisk; docker-compose.yml sets its own commands.
+CMD ["meshcast-server", "--model", "/opt/meshcast/share/meshcast/models/fandisk.off", "--group", "239.255.77.1:5077", "--ttl", "4"]

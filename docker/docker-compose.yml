@@ -1,6 +1,8 @@
 # The demo network: one server and three clients on a bridge network with multicast;
-# client-lossy drops 30% of its input with nftables. Snapshots land on named volumes.
+# client-lossy drops 30% of its input with nftables (docker/loss.nft). Each client's
+# snapshots, status and metrics land on its own named volume.
 #   docker-compose -f docker/docker-compose.yml up --build
+#   docker run --rm -v docker_snapshots-lossy:/data debian:bookworm ls -l /data/snapshots
 version: "3.8"
 
 x-client: &client
@@ -9,6 +11,7 @@ x-client: &client
     - server
   networks:
     - meshnet
+  restart: on-failure
 
 services:
   server:
@@ -26,6 +29,7 @@ services:
       - --log-level=info
     networks:
       - meshnet
+    restart: on-failure
 
   client-a:
     <<: *client
@@ -34,6 +38,7 @@ services:
       - --group=239.255.77.1:5077
       - --out=/var/lib/meshcast/snapshots
       - --status=/var/lib/meshcast/status.json
+      - --metrics=/var/lib/meshcast/meshcast.prom
       - --snapshot-every=5s
       - --log-level=info
     volumes:
@@ -55,10 +60,8 @@ services:
       - /bin/sh
       - -c
       - >-
-        nft add table ip loss &&
-        nft add chain ip loss input '{ type filter hook input priority 0; policy accept; }' &&
-        nft add rule ip loss input udp dport 5077 numgen random mod 100 '<' 30 drop &&
-        exec setpriv --reuid=meshcast --regid=meshcast --init-groups "$$@"
+        nft -f /opt/meshcast/share/meshcast/loss.nft &&
+        exec setpriv --reuid=meshcast --regid=meshcast --init-groups --inh-caps=-all "$$@"
       - client-lossy
     command: *client-command
     volumes:
