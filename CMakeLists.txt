@@ -70,3 +70,29 @@ add_subdirectory(tests)
 if(MESHCAST_BENCH AND NOT MESHCAST_FUZZ)
   add_subdirectory(bench EXCLUDE_FROM_ALL)
 endif()
+
+# Install rules: the tools (meshcast_executable installs each), the systemd units, the
+# example configs and the README. The units are configured at install time, so ExecStart
+# names the binary under the prefix actually installed to (cmake --install --prefix DIR).
+include(GNUInstallDirs)
+set(MESHCAST_SYSTEMD_UNITDIR lib/systemd/system CACHE STRING "systemd unit folder, relative to the prefix")
+install(CODE "
+  set(CMAKE_INSTALL_BINDIR \"${CMAKE_INSTALL_BINDIR}\")
+  set(CMAKE_INSTALL_DOCDIR \"${CMAKE_INSTALL_DOCDIR}\")
+  set(meshcast_prefix \"\${CMAKE_INSTALL_PREFIX}\")
+  foreach(dir BINDIR DOCDIR)
+    set(MESHCAST_\${dir} \"\${CMAKE_INSTALL_\${dir}}\")
+    if(NOT IS_ABSOLUTE \"\${MESHCAST_\${dir}}\")
+      set(MESHCAST_\${dir} \"\${meshcast_prefix}/\${MESHCAST_\${dir}}\")
+    endif()
+  endforeach()
+  foreach(unit server/meshcast-server.service client/meshcast-client@.service)
+    get_filename_component(name \${unit} NAME)
+    configure_file(\"${PROJECT_SOURCE_DIR}/\${unit}\" \"${CMAKE_BINARY_DIR}/units/\${name}\" @ONLY)
+    file(INSTALL DESTINATION \"\${meshcast_prefix}/${MESHCAST_SYSTEMD_UNITDIR}\" TYPE FILE
+         FILES \"${CMAKE_BINARY_DIR}/units/\${name}\")
+  endforeach()
+")
+install(FILES server/meshcast-server.conf.example client/meshcast-client.conf.example
+        DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
+install(FILES README.md proto/PROTOCOL.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
