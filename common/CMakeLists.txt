@@ -1,5 +1,8 @@
 # Geometry and plumbing shared by server and client.
 meshcast_library(meshcast_common meshcast_proto OpenMeshCore OpenMeshTools spdlog::spdlog
-                 CLI11::CLI11 nlohmann_json::nlohmann_json meshcast_asio PkgConfig::SYSTEMD)
+                 CLI11::CLI11 nlohmann_json::nlohmann_json meshcast_asio PkgConfig::SYSTEMD
+                 PkgConfig::SODIUM)
 # meshcast-compare measures a snapshot against a reference mesh.
 meshcast_executable(compare meshcast_common)
+# meshcast-keygen writes an Ed25519 key pair for --sign-key / --verify-key.
+meshcast_executable(keygen meshcast_common)
