@@ -8,6 +8,7 @@
 #include <iostream>
 #include <iterator>
 #include <random>
+#include <span>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -40,6 +41,7 @@ struct Options {
   double tune_in = 0;
   std::uint32_t cycles = 1;
   std::size_t vertices = 0;
+  bool lossless_base = false;
   std::string order = "stream";
   std::string out;
   std::string reference;
@@ -75,6 +77,11 @@ proto::Stream load_stream(const Options& o) {
   return server::decompose(load.mesh, options).stream;
 }
 
+bool is_base_datagram(std::span<const std::uint8_t> datagram) {
+  const auto frame = proto::unframe(datagram);
+  return frame && frame.value().header.type != proto::PacketType::vertices;
+}
+
 int run(const Options& o) {
   auto stream = load_stream(o);
   if (o.order == "random") {
@@ -101,7 +108,8 @@ int run(const Options& o) {
   while (sent < offered && session.state() != client::SessionState::complete) {
     const auto& datagram = cycle[(start + sent) % n];
     ++sent;
-    if (loss.lose()) continue;
+    // Every datagram draws from the loss model, so --lossless-base keeps the vertex losses.
+    if (loss.lose() && !(o.lossless_base && is_base_datagram(datagram))) continue;
     ++received;
     auto event = session.push(datagram);
     const auto applied = rebuilder.apply(std::move(event), session.announce());
@@ -193,6 +201,8 @@ int main(int argc, char** argv) {
       ->type_name("N");
   app.add_option("--vertices", o.vertices, "broadcast only the first N stream vertices (a cut of the stream)")
       ->type_name("N");
+  app.add_flag("--lossless-base", o.lossless_base,
+               "spare ANNOUNCE and BASE datagrams from the loss: isolates the effect of lost vertices");
   app.add_option("--order", o.order, "vertex order: stream, or random (a seeded permutation)")
       ->check(CLI::IsMember({"stream", "random"}))
       ->type_name("stream|random");
