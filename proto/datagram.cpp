@@ -8,9 +8,10 @@
 namespace meshcast::proto {
 
 std::vector<std::uint8_t> frame(const Header& header, std::span<const std::uint8_t> payload) {
-  assert(payload.size() + kHeaderSize + kTrailerSize <= kMaxPacketSize);
+  const std::size_t signature = (header.flags & flags::signed_packet) ? kSignatureSize : 0;
+  assert(payload.size() + kHeaderSize + kTrailerSize + signature <= kMaxPacketSize);
   std::vector<std::uint8_t> out;
-  out.reserve(kHeaderSize + payload.size() + kTrailerSize);
+  out.reserve(kHeaderSize + payload.size() + kTrailerSize + signature);
   ByteWriter w(out);
   w.u32(kMagic);
   w.u8(kVersion);
@@ -22,6 +23,7 @@ std::vector<std::uint8_t> frame(const Header& header, std::span<const std::uint8
   w.u16(0);  // reserved
   w.bytes(payload);
   w.u32(crc32c(out));
+  out.resize(out.size() + signature, 0);  // the signer (common/signing) fills it
   return out;
 }
 
@@ -37,14 +39,20 @@ Result<Frame> unframe(std::span<const std::uint8_t> datagram) {
   f.header.sequence = r.u32();
   const std::size_t length = r.u16();
   const std::uint16_t reserved = r.u16();
-  if (kHeaderSize + length + kTrailerSize != datagram.size()) return Error::bad_length;
+  // The signed flag is read before the length check: it says where the CRC ends the frame.
+  const std::size_t signature = (f.header.flags & flags::signed_packet) ? kSignatureSize : 0;
+  if (kHeaderSize + length + kTrailerSize + signature != datagram.size()) return Error::bad_length;
   const auto covered = datagram.first(kHeaderSize + length);
-  ByteReader trailer(datagram.subspan(kHeaderSize + length));
+  ByteReader trailer(datagram.subspan(kHeaderSize + length, kTrailerSize));
   if (trailer.u32() != crc32c(covered)) return Error::bad_crc;
   if (type < 1 || type > 3) return Error::bad_type;
   if (reserved != 0 || (f.header.flags & ~flags::known) != 0) return Error::bad_reserved;
   f.header.type = static_cast<PacketType>(type);
   f.payload = datagram.subspan(kHeaderSize, length);
+  if (signature) {
+    f.signed_bytes = datagram.first(kHeaderSize + length + kTrailerSize);
+    f.signature = datagram.subspan(kHeaderSize + length + kTrailerSize);
+  }
   return f;
 }
 

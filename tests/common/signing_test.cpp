@@ -1,0 +1,193 @@
+// Guards datagram signing: the signed frame layout, Ed25519 seal/verify, and the key files (modes, refusals, bad files).
+#include "common/signing.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "proto/crc32c.hpp"
+#include "proto/datagram.hpp"
+
+namespace meshcast::common {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::uint8_t> signed_datagram(const SigningKey& key, std::size_t payload_size = 100) {
+  std::vector<std::uint8_t> payload(payload_size);
+  for (std::size_t i = 0; i < payload.size(); ++i) payload[i] = static_cast<std::uint8_t>(i * 7);
+  auto d = proto::frame({proto::PacketType::vertices, proto::flags::signed_packet, 0x1234, 5}, payload);
+  key.seal(d);
+  return d;
+}
+
+// Rewrites the CRC after an edit, as a forger on the group would.
+void fix_crc(std::vector<std::uint8_t>& d, std::size_t signature) {
+  const std::size_t at = d.size() - signature - proto::kTrailerSize;
+  const std::uint32_t crc = proto::crc32c(std::span(d).first(at));
+  for (int i = 0; i < 4; ++i) d[at + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+}
+
+TEST(SignedFrameTest, TrailerFollowsTheCrcAndUnframeFindsBoth) {
+  const auto key = SigningKey::generate();
+  const auto d = signed_datagram(key);
+  ASSERT_EQ(d.size(), proto::kHeaderSize + 100 + proto::kTrailerSize + proto::kSignatureSize);
+  auto f = proto::unframe(d);
+  ASSERT_TRUE(f) << proto::to_string(f.error());
+  EXPECT_TRUE(f->is_signed());
+  EXPECT_EQ(f->payload.size(), 100u);
+  EXPECT_EQ(f->signed_bytes.size(), d.size() - proto::kSignatureSize);
+  EXPECT_EQ(f->signature.data(), d.data() + d.size() - proto::kSignatureSize);
+  EXPECT_TRUE(Verifier(key.public_key()).verify(f->signed_bytes, f->signature));
+}
+
+TEST(SignedFrameTest, LengthMustCountTheTrailer) {
+  const auto key = SigningKey::generate();
+  auto d = signed_datagram(key);
+  d.pop_back();
+  EXPECT_EQ(proto::unframe(d).error(), proto::Error::bad_length);
+  // The flag cleared but the trailer left on: the length no longer adds up either.
+  auto cleared = signed_datagram(key);
+  cleared[6] = 0;
+  EXPECT_EQ(proto::unframe(cleared).error(), proto::Error::bad_length);
+  // An unsigned datagram is unchanged v1 and has no signature.
+  auto plain = proto::frame({proto::PacketType::base, 0, 1, 0}, std::vector<std::uint8_t>(10, 1));
+  auto f = proto::unframe(plain);
+  ASSERT_TRUE(f);
+  EXPECT_FALSE(f->is_signed());
+  EXPECT_TRUE(f->signature.empty());
+}
+
+TEST(SignedFrameTest, ABadCrcIsCaughtBeforeTheSignature) {
+  auto d = signed_datagram(SigningKey::generate());
+  d[30] ^= 1;
+  EXPECT_EQ(proto::unframe(d).error(), proto::Error::bad_crc);
+}
+
+TEST(SigningTest, AnyChangedByteOrAnotherKeyFailsVerification) {
+  const auto key = SigningKey::generate();
+  const auto other = SigningKey::generate();
+  const Verifier verifier(key.public_key());
+  const auto good = signed_datagram(key);
+  const std::size_t covered = good.size() - proto::kSignatureSize;
+  EXPECT_TRUE(verifier.verify(std::span(good).first(covered), std::span(good).subspan(covered)));
+  for (std::size_t at : {std::size_t{0}, std::size_t{6}, std::size_t{8}, std::size_t{16}, std::size_t{24},
+                         std::size_t{99}, covered - 1, covered, good.size() - 1}) {
+    auto bad = good;
+    bad[at] ^= 0x10;
+    EXPECT_FALSE(verifier.verify(std::span(bad).first(covered), std::span(bad).subspan(covered))) << at;
+  }
+  const auto forged = signed_datagram(other);
+  EXPECT_FALSE(verifier.verify(std::span(forged).first(covered), std::span(forged).subspan(covered)));
+  EXPECT_FALSE(verifier.verify(std::span(good).first(covered), std::span(good).subspan(covered, 63)));
+  // A forger who edits the payload and fixes the CRC passes unframe, never the signature.
+  auto edited = good;
+  edited[40] ^= 0xff;
+  fix_crc(edited, proto::kSignatureSize);
+  auto f = proto::unframe(edited);
+  ASSERT_TRUE(f);
+  EXPECT_FALSE(verifier.verify(f->signed_bytes, f->signature));
+}
+
+TEST(SigningTest, SignaturesAreDeterministicAndTheSeedGivesTheKeyPair) {
+  const auto key = SigningKey::generate();
+  const auto again = SigningKey::from_seed(key.seed());
+  EXPECT_EQ(again.public_key(), key.public_key());
+  EXPECT_EQ(signed_datagram(key), signed_datagram(again));
+  EXPECT_EQ(fingerprint(key.public_key()), fingerprint(again.public_key()));
+  EXPECT_EQ(fingerprint(key.public_key()).size(), 16u);
+  EXPECT_NE(fingerprint(key.public_key()), fingerprint(SigningKey::generate().public_key()));
+}
+
+class KeyFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("meshcast-keys-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  void write(const std::string& name, const std::string& text) const { std::ofstream(path(name)) << text; }
+  static unsigned mode_of(const std::string& p) {
+    struct stat st {};
+    EXPECT_EQ(::stat(p.c_str(), &st), 0) << p;
+    return st.st_mode & 07777;
+  }
+  fs::path dir_;
+};
+
+TEST_F(KeyFileTest, SavedPairLoadsBackWithSafeModes) {
+  const auto key = SigningKey::generate();
+  save_key_pair(key, path("k"), path("k.pub"), false);
+  EXPECT_EQ(mode_of(path("k")), 0600u);
+  EXPECT_EQ(mode_of(path("k.pub")), 0644u);
+  EXPECT_EQ(load_signing_key(path("k")).public_key(), key.public_key());
+  EXPECT_EQ(load_public_key(path("k.pub")), key.public_key());
+  // Nothing else is left in the directory (no temporary files).
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 2);
+}
+
+TEST_F(KeyFileTest, ModesHoldUnderAPermissiveUmask) {
+  const mode_t old = ::umask(0);
+  save_key_pair(SigningKey::generate(), path("k"), path("k.pub"), false);
+  ::umask(old);
+  EXPECT_EQ(mode_of(path("k")), 0600u);
+  EXPECT_EQ(mode_of(path("k.pub")), 0644u);
+}
+
+TEST_F(KeyFileTest, RefusesToOverwriteWithoutForce) {
+  const auto first = SigningKey::generate();
+  save_key_pair(first, path("k"), path("k.pub"), false);
+  EXPECT_THROW(save_key_pair(SigningKey::generate(), path("k"), path("k.pub"), false), KeyFileError);
+  EXPECT_THROW(save_key_pair(SigningKey::generate(), path("new"), path("k.pub"), false), KeyFileError);
+  EXPECT_FALSE(fs::exists(path("new")));  // nothing half-written
+  EXPECT_EQ(load_public_key(path("k.pub")), first.public_key());
+  const auto second = SigningKey::generate();
+  save_key_pair(second, path("k"), path("k.pub"), true);
+  EXPECT_EQ(load_signing_key(path("k")).public_key(), second.public_key());
+  EXPECT_EQ(mode_of(path("k")), 0600u);
+  EXPECT_THROW(save_key_pair(second, path("same"), path("same"), false), KeyFileError);
+  EXPECT_THROW(save_key_pair(second, path("no/such/dir"), path("x.pub"), false), KeyFileError);
+}
+
+TEST_F(KeyFileTest, BadFilesAreOneClearError) {
+  const auto key = SigningKey::generate();
+  save_key_pair(key, path("k"), path("k.pub"), false);
+  const std::string hex64(64, 'a');
+  write("short", "meshcast-ed25519-secret " + std::string(62, 'a') + "\n");
+  write("long", "meshcast-ed25519-public " + std::string(128, 'a') + "\n");
+  write("nothex", "meshcast-ed25519-public " + std::string(63, 'a') + "g\n");
+  write("junk", "hello\n");
+  write("empty", "");
+  write("notpoint", "meshcast-ed25519-public " + std::string(64, 'f') + "\n");
+  auto message = [](auto&& f) {
+    try {
+      f();
+    } catch (const KeyFileError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message([&] { load_signing_key(path("missing")); }).find("cannot read"), std::string::npos);
+  EXPECT_NE(message([&] { load_signing_key(path("short")); }).find("31 bytes, not 32"), std::string::npos);
+  EXPECT_NE(message([&] { load_public_key(path("long")); }).find("64 bytes, not 32"), std::string::npos);
+  EXPECT_NE(message([&] { load_public_key(path("nothex")); }).find("hex digit"), std::string::npos);
+  EXPECT_NE(message([&] { load_public_key(path("junk")); }).find("not a meshcast key file"), std::string::npos);
+  EXPECT_NE(message([&] { load_public_key(path("empty")); }).find("not a meshcast key file"), std::string::npos);
+  EXPECT_NE(message([&] { load_public_key(path("k")); }).find("other half"), std::string::npos);
+  EXPECT_NE(message([&] { load_signing_key(path("k.pub")); }).find("other half"), std::string::npos);
+  EXPECT_NE(message([&] { load_public_key(path("notpoint")); }).find("valid Ed25519"), std::string::npos);
+  for (const auto* name : {"short", "long", "junk", "k.pub"}) {
+    const auto text = message([&] { load_signing_key(path(name)); });
+    EXPECT_EQ(text.find('\n'), std::string::npos) << text;
+  }
+}
+
+}  // namespace
+}  // namespace meshcast::common
