@@ -432,6 +432,7 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
         return common::is_log_level(level) ? std::string{} : "unknown log level: " + level;
       })
       ->type_name("LEVEL");
+  app.add_flag("--check", o.check, "check the options, config file and paths, print what would be done, exit");
   app.set_config("--config", "", "read options from this file (TOML or INI: key = value, keys as the long options)")
       ->type_name("FILE");
   try {

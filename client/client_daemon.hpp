@@ -39,6 +39,7 @@ struct ClientOptions {
   int rcvbuf = 8 << 20;
   std::size_t queue = 16384;
   std::string log_level = "info";
+  bool check = false;  // --check: validate everything, print what would be done, join nothing
 };
 
 // nullopt with *exit_code = 0 after --help; throws UsageError for anything invalid.

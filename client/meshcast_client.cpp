@@ -1,10 +1,64 @@
 // meshcast-client: joins a meshcast group at any moment, rebuilds the model as the
 // vertices arrive, and writes snapshots (on events, periodically, on SIGUSR1 and on exit).
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
+#include <string>
 #include <system_error>
+
+#include <asio/io_context.hpp>
 
 #include "client/client_daemon.hpp"
 #include "common/logging.hpp"
+#include "common/multicast.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using meshcast::client::UsageError;
+
+// The folder must be one this process can write in; a missing one is fine where the
+// client creates it (--out), if the nearest folder above it is writable.
+void check_folder(const std::string& option, const fs::path& folder, bool created) {
+  fs::path at = folder.empty() ? fs::path(".") : folder;
+  std::error_code ec;
+  while (created && !fs::exists(at, ec) && at.has_relative_path() && at != at.parent_path()) at = at.parent_path();
+  if (!fs::is_directory(at, ec)) throw UsageError(option + ": " + at.string() + " is not a folder");
+  if (::access(at.c_str(), W_OK | X_OK) != 0) throw UsageError(option + ": cannot write in " + at.string());
+}
+
+std::string seconds(std::chrono::microseconds t) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g s", static_cast<double>(t.count()) / 1e6);
+  return text;
+}
+
+// --check: every option and the config file are parsed by now; this resolves the
+// interface (with a sender socket: nothing is joined or sent) and checks the paths.
+int check(const meshcast::client::ClientOptions& o) {
+  using namespace meshcast;
+  asio::io_context io;
+  common::SenderOptions interface;
+  interface.interface = o.interface;
+  common::open_sender(io, o.group, interface);
+  check_folder("--out", o.out, true);
+  if (!o.status_path.empty()) check_folder("--status", fs::path(o.status_path).parent_path(), false);
+  if (!o.metrics_path.empty()) check_folder("--metrics", fs::path(o.metrics_path).parent_path(), false);
+  std::string line = "would join " + o.group_text + (o.interface.empty() ? "" : " on " + o.interface) + ", write ." +
+                     geometry::extension(o.format) + " snapshots to " + o.out;
+  if (o.snapshot_every) line += " (also every " + seconds(*o.snapshot_every) + ")";
+  if (!o.status_path.empty()) line += ", status to " + o.status_path;
+  if (!o.metrics_path.empty()) line += ", metrics to " + o.metrics_path;
+  if (o.roi) line += ", refining only inside the region of interest";
+  if (o.exit_when != client::ExitWhen::never)
+    line += std::string(", exit once ") + (o.exit_when == client::ExitWhen::base ? "the base mesh is in" : "the model is complete");
+  if (o.timeout) line += ", give up after " + seconds(*o.timeout);
+  std::printf("meshcast-client: check passed, %s\n", line.c_str());
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace meshcast;
@@ -12,6 +66,7 @@ int main(int argc, char** argv) {
     int exit_code = 0;
     const auto options = client::parse_command_line(argc, argv, &exit_code);
     if (!options) return exit_code;
+    if (options->check) return check(*options);
     common::setup_logging(options->log_level, "meshcast-client");
     return client::run_client(*options);
   } catch (const client::UsageError& e) {

@@ -1,10 +1,36 @@
 // meshcast-server: broadcasts meshes over UDP multicast as the carousel of §4.
 #include <cstdio>
+#include <string>
 #include <system_error>
 
+#include <asio/io_context.hpp>
+
 #include "common/logging.hpp"
+#include "common/multicast.hpp"
+#include "server/channel.hpp"
 #include "server/server_config.hpp"
 #include "server/server_daemon.hpp"
+
+namespace {
+
+// --check: the daemon's start-up short of sending (every model loaded or prepared, every
+// socket opened, so a bad interface or source shows), then one line on what it would send.
+int check(const meshcast::server::ServerConfig& config) {
+  using namespace meshcast;
+  common::setup_logging("warn", "meshcast-server");  // the line below is the report
+  asio::io_context io;
+  std::string line;
+  for (const auto& channel : config.channels) {
+    const auto broadcast = server::prepare_broadcast(channel);
+    common::open_sender(io, channel.group, channel.sender);
+    line += (line.empty() ? "" : "; ") + server::describe(channel, broadcast).front();
+  }
+  std::printf("meshcast-server: check passed, would send %zu channel%s: %s\n", config.channels.size(),
+              config.channels.size() == 1 ? "" : "s", line.c_str());
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace meshcast;
@@ -13,6 +39,7 @@ int main(int argc, char** argv) {
     auto command_line = server::parse_command_line(argc, argv, &exit_code);
     if (!command_line) return exit_code;
     const auto config = server::resolve_config(*command_line);
+    if (command_line->check) return check(config);
     common::setup_logging(config.log_level, "meshcast-server");
     server::ServerDaemon daemon(*command_line, config);
     return daemon.run();

@@ -149,6 +149,7 @@ std::optional<CommandLine> parse_command_line(int argc, const char* const* argv,
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off (default info)")->type_name("LEVEL");
   app.add_option("--config", result.config_path, "config file: top-level defaults and one [section] per channel")
       ->type_name("FILE");
+  app.add_flag("--check", result.check, "check the options, config and models, print what would be sent, exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {

@@ -48,6 +48,7 @@ using Settings = std::map<std::string, std::string>;
 struct CommandLine {
   Settings settings;
   std::string config_path;
+  bool check = false;  // --check: validate everything, load the models, send nothing
 };
 
 // Parses argv. --help prints usage and returns nullopt with *exit_code = 0;

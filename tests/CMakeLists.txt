@@ -37,3 +37,22 @@ if(NOT MESHCAST_FUZZ AND NOT MESHCAST_SANITIZE)
   set_tests_properties(netns_demo_network PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS netns
                        ENVIRONMENT MESHCAST_BIN_DIR=${CMAKE_BINARY_DIR}/bin RUN_SERIAL TRUE)
 endif()
+
+# Deployment (issue 8): cmake --install into a prefix of the build, the installed units,
+# sd_notify, and the docker files (compose config, lint, every command line with --check).
+# The client's final snapshot on SIGTERM is client_tests' SigtermLoopbackTest.
+if(NOT MESHCAST_FUZZ AND NOT MESHCAST_SANITIZE)
+  set(deploy_check python3 ${CMAKE_CURRENT_SOURCE_DIR}/deploy/deploy_check.py --source ${PROJECT_SOURCE_DIR}
+      --bin ${CMAKE_BINARY_DIR}/bin --data ${MESHCAST_TEST_DATA})
+  add_test(NAME deploy_install COMMAND ${CMAKE_COMMAND} --install ${CMAKE_BINARY_DIR} --prefix ${CMAKE_BINARY_DIR}/deploy-prefix)
+  add_test(NAME deploy_units COMMAND ${deploy_check} units --prefix ${CMAKE_BINARY_DIR}/deploy-prefix)
+  add_test(NAME deploy_sd_notify COMMAND ${deploy_check} notify)
+  add_test(NAME deploy_compose_config COMMAND docker-compose -f ${PROJECT_SOURCE_DIR}/docker/docker-compose.yml config -q)
+  add_test(NAME deploy_dockerfile_lint
+           COMMAND ${deploy_check} lint --linter ${PROJECT_SOURCE_DIR}/build/tools/node_modules/.bin/dockerfile-utils)
+  add_test(NAME deploy_docker_commands COMMAND ${deploy_check} commands)
+  set_tests_properties(deploy_install deploy_units deploy_sd_notify deploy_compose_config deploy_dockerfile_lint
+                       deploy_docker_commands PROPERTIES LABELS deploy TIMEOUT 120)
+  set_tests_properties(deploy_install PROPERTIES FIXTURES_SETUP deploy_prefix)
+  set_tests_properties(deploy_units PROPERTIES FIXTURES_REQUIRED deploy_prefix)
+endif()
