@@ -1,8 +1,11 @@
 // Writes the fuzzers' seed corpora from real encodings: seed-corpus DIR makes
-// DIR/packet/* (datagrams of every type) and DIR/stream_file/* (.mcs files).
+// DIR/packet/* (datagrams of every type), DIR/stream_file/* (.mcs files) and DIR/engine/*
+// (vertex batches on each kind of base mesh, in fuzz_engine's input layout).
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <vector>
 
 #include "../proto/test_streams.hpp"
 #include "proto/datagram.hpp"
@@ -15,6 +18,26 @@ namespace fs = std::filesystem;
 namespace {
 void write(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
   std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+}
+// fuzz_engine input: base mode, flip preset, expected vertices, then batches of `per_batch`
+// quantized points near the z = 1/2 plane (on the grid patch) or anywhere (octahedron).
+std::vector<std::uint8_t> engine_seed(std::uint8_t mode, std::uint8_t preset, int batches, int per_batch) {
+  std::vector<std::uint8_t> out{mode, preset, 0x00, 0x04};
+  std::uint32_t state = 12345u + mode;
+  for (int b = 0; b < batches; ++b) {
+    out.push_back(static_cast<std::uint8_t>(per_batch));
+    for (int i = 0; i < per_batch; ++i) {
+      out.push_back((state & 7) == 0 ? 1 : 0);  // every eighth a feature point
+      for (int axis = 0; axis < 3; ++axis) {
+        state = state * 1664525u + 1013904223u;
+        const std::uint16_t q = axis == 2 && mode % 3 == 0 ? static_cast<std::uint16_t>(32768 + (state >> 28))
+                                                           : static_cast<std::uint16_t>(state >> 16);
+        out.push_back(static_cast<std::uint8_t>(q));
+        out.push_back(static_cast<std::uint8_t>(q >> 8));
+      }
+    }
+  }
+  return out;
 }
 }  // namespace
 
@@ -39,5 +62,10 @@ int main(int argc, char** argv) {
       write(dir / "packet" / ("vertices-" + std::to_string(i++)), frame({PacketType::vertices, 0, 1, 2}, chunk[0]));
   }
   write(dir / "stream_file" / "empty", encode_stream_file(testing::make_stream(0)));
+  fs::create_directories(dir / "engine");
+  for (std::uint8_t mode : {0, 1, 3, 21})
+    for (std::uint8_t preset : {0, 1})
+      write(dir / "engine" / ("seed-" + std::to_string(mode) + "-" + std::to_string(preset)),
+            engine_seed(mode, preset, 4, 40));
   return 0;
 }
