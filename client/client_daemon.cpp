@@ -101,6 +101,10 @@ class Intake {
     if (event.verdict == Verdict::invalid) {
       spdlog::debug("invalid datagram ({} bytes): {}", datagram.size(), proto::to_string(event.error));
     }
+    if (event.verdict == Verdict::unsigned_datagram || event.verdict == Verdict::forged) {
+      spdlog::debug("{} datagram ({} bytes) dropped", event.verdict == Verdict::forged ? "forged" : "unsigned",
+                    datagram.size());
+    }
     const bool useful = event.session_changed || event.base || !event.vertices.empty() || event.complete;
     if (useful) {
       Work work{std::move(event), std::nullopt};
@@ -319,6 +323,8 @@ class Worker {
     r.packets_other_session = k.packets_other_session;
     r.packets_lost_estimate = k.packets_lost_estimate;
     r.packets_buffer_dropped = k.packets_buffer_dropped;
+    r.packets_unsigned = k.packets_unsigned;
+    r.packets_forged = k.packets_forged;
     r.queue_drops = view.queue_drops;
     r.kernel_drops = receiver_.kernel_drops();
     r.snapshots_written = snapshots_.written();
@@ -433,6 +439,9 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
       })
       ->type_name("LEVEL");
   app.add_flag("--check", o.check, "check the options, config file and paths, print what would be done, exit");
+  app.add_option("--verify-key", o.verify_key_path,
+                 "accept only datagrams signed with this Ed25519 public key (meshcast-keygen); count the rest")
+      ->type_name("FILE");
   app.set_config("--config", "", "read options from this file (TOML or INI: key = value, keys as the long options)")
       ->type_name("FILE");
   try {
@@ -464,6 +473,13 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
   const auto rcv = *common::parse_size(rcvbuf);
   if (rcv > (1u << 30)) throw UsageError("--rcvbuf is at most 1G");
   o.rcvbuf = static_cast<int>(rcv);
+  if (!o.verify_key_path.empty()) {
+    try {
+      o.verify_key = common::load_public_key(o.verify_key_path);
+    } catch (const common::KeyFileError& e) {
+      throw UsageError(std::string("--verify-key: ") + e.what());
+    }
+  }
   *exit_code = 0;
   return o;
 }
@@ -496,6 +512,11 @@ int run_client(const ClientOptions& options) {
   WorkQueue queue(options.queue);
   SessionOptions session_options;
   session_options.buffer_bytes = options.buffer_bytes;
+  if (options.verify_key) {
+    session_options.verifier = std::make_shared<const common::Verifier>(*options.verify_key);
+    spdlog::info("verifying signatures with Ed25519 key {} (fingerprint {}); unsigned and forged datagrams are dropped",
+                 options.verify_key_path, common::fingerprint(*options.verify_key));
+  }
   Intake intake(session_options, queue);
   Receiver receiver(std::move(socket), [&intake](std::span<const std::uint8_t> d) { intake.on_datagram(d); });
   const auto start = Clock::now();

@@ -12,6 +12,7 @@
 #include "client/region_of_interest.hpp"
 #include "common/mesh_io.hpp"
 #include "common/multicast.hpp"
+#include "common/signing.hpp"
 
 namespace meshcast::client {
 
@@ -39,6 +40,8 @@ struct ClientOptions {
   int rcvbuf = 8 << 20;
   std::size_t queue = 16384;
   std::string log_level = "info";
+  std::string verify_key_path;
+  std::optional<common::PublicKey> verify_key;  // --verify-key: accept only datagrams it signed
   bool check = false;  // --check: validate everything, print what would be done, join nothing
 };
 

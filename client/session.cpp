@@ -95,6 +95,8 @@ void Session::count(const Outcome& outcome) {
     case Verdict::other_session: ++counters_.packets_other_session; break;
     case Verdict::dropped: ++counters_.packets_buffer_dropped; break;
     case Verdict::held: break;  // counted when it is replayed or discarded
+    case Verdict::unsigned_datagram: ++counters_.packets_unsigned; break;
+    case Verdict::forged: ++counters_.packets_forged; break;
     case Verdict::invalid: {
       ++counters_.packets_invalid;
       if (outcome.inconsistent) ++counters_.packets_inconsistent;
@@ -105,9 +107,15 @@ void Session::count(const Outcome& outcome) {
   }
 }
 
-Session::Outcome Session::handle(std::span<const std::uint8_t> datagram, Event& event) {
+Session::Outcome Session::handle(std::span<const std::uint8_t> datagram, Event& event, bool verified) {
   auto frame = proto::unframe(datagram);
   if (!frame) return {Verdict::invalid, frame.error()};
+  // After the CRC (cheap, drops noise) and before anything reads the payload: a datagram
+  // not signed by the key never touches the session's state.
+  if (options_.verifier && !verified) {
+    if (!frame->is_signed()) return {Verdict::unsigned_datagram};
+    if (!options_.verifier->verify(frame->signed_bytes, frame->signature)) return {Verdict::forged};
+  }
   const proto::Header& header = frame->header;
   if (current_ && header.session_id == current_->id) {
     // The current session is alive: a would-be successor was a stranger.
@@ -185,7 +193,7 @@ void Session::adopt(std::uint64_t id, const proto::Announce& announce, Event& ev
       ++counters_.packets_other_session;
       continue;
     }
-    count(handle(held.bytes, event));
+    count(handle(held.bytes, event, true));
   }
 }
 

@@ -5,11 +5,13 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string_view>
 #include <vector>
 
+#include "common/signing.hpp"
 #include "proto/announce.hpp"
 #include "proto/datagram.hpp"
 #include "proto/result.hpp"
@@ -29,6 +31,8 @@ enum class Verdict {
   other_session,  // valid, but of a session that is not (yet) the current one
   dropped,        // valid and new, but the early-packet buffer is full; it comes again next cycle
   held,           // kept until its session is adopted (or discarded, then counted as other_session)
+  unsigned_datagram,  // well framed but unsigned, and this session verifies
+  forged,             // signed, but the signature does not verify with this session's key
 };
 
 // The result of pushing one datagram. The shell applies it in field order:
@@ -48,6 +52,9 @@ struct SessionOptions {
   // announcement) arrive with none of the current session in between, or two of its
   // announcements do: a restarted server wins at once, an interleaved stranger never does.
   std::uint32_t takeover_datagrams = 32;
+  // With a verifier only datagrams signed by its key get past framing; without one the
+  // signature trailer of a signed datagram is ignored (the CRC still holds).
+  std::shared_ptr<const common::Verifier> verifier;
 };
 
 // Counters over the session machine's whole life (all sessions).
@@ -59,6 +66,8 @@ struct SessionCounters {
   std::uint64_t packets_inconsistent = 0;   // of packets_invalid: decoded, but disagree with the announcement
   std::uint64_t packets_other_session = 0;
   std::uint64_t packets_buffer_dropped = 0;
+  std::uint64_t packets_unsigned = 0;       // dropped by a verifying session: no signature
+  std::uint64_t packets_forged = 0;         // dropped by a verifying session: a signature that fails
   std::uint64_t packets_lost_estimate = 0;  // gaps in the cycle position of the current session
   std::uint64_t announces = 0;
   std::uint64_t sessions = 0;               // sessions adopted
@@ -115,7 +124,8 @@ class Session {
     bool inconsistent = false;  // decoded fine but disagrees with the announcement
   };
 
-  Outcome handle(std::span<const std::uint8_t> datagram, Event& event);
+  // `verified`: a held datagram whose signature was checked when it first arrived.
+  Outcome handle(std::span<const std::uint8_t> datagram, Event& event, bool verified = false);
   Outcome handle_current(const proto::Header& header, std::span<const std::uint8_t> payload, Event& event);
   Outcome handle_stranger(std::uint64_t id, const proto::Header& header, std::span<const std::uint8_t> payload,
                           std::span<const std::uint8_t> datagram, Event& event);

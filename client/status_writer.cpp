@@ -64,6 +64,8 @@ nlohmann::json to_json(const StatusReport& r) {
   j["packets_other_session"] = r.packets_other_session;
   j["packets_lost_estimate"] = r.packets_lost_estimate;
   j["packets_buffer_dropped"] = r.packets_buffer_dropped;
+  j["packets_unsigned"] = r.packets_unsigned;
+  j["packets_forged"] = r.packets_forged;
   j["queue_drops"] = r.queue_drops;
   j["kernel_drops"] = r.kernel_drops;
   j["snapshots_written"] = r.snapshots_written;
@@ -109,6 +111,8 @@ std::string to_prometheus(const StatusReport& r) {
   metric("packets_other_session_total", "counter", "Valid datagrams of another session.", static_cast<double>(r.packets_other_session));
   metric("packets_lost_estimate_total", "counter", "Datagrams missing from the cycle sequence.", static_cast<double>(r.packets_lost_estimate));
   metric("packets_buffer_dropped_total", "counter", "Early datagrams beyond the buffer cap.", static_cast<double>(r.packets_buffer_dropped));
+  metric("packets_unsigned_total", "counter", "Unsigned datagrams dropped by a verifying client.", static_cast<double>(r.packets_unsigned));
+  metric("packets_forged_total", "counter", "Datagrams whose signature failed verification.", static_cast<double>(r.packets_forged));
   metric("queue_drops_total", "counter", "Datagrams dropped between socket and rebuild thread.", static_cast<double>(r.queue_drops));
   metric("kernel_drops_total", "counter", "Datagrams the kernel dropped (socket buffer full).", static_cast<double>(r.kernel_drops));
   metric("snapshots_written_total", "counter", "Snapshot files written.", static_cast<double>(r.snapshots_written));

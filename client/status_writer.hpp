@@ -29,6 +29,8 @@ struct StatusReport {
   std::uint64_t packets_other_session = 0;
   std::uint64_t packets_lost_estimate = 0;
   std::uint64_t packets_buffer_dropped = 0;  // early packets beyond --buffer
+  std::uint64_t packets_unsigned = 0;        // --verify-key: dropped, no signature
+  std::uint64_t packets_forged = 0;          // --verify-key: dropped, the signature fails
   std::uint64_t queue_drops = 0;             // socket thread -> rebuild thread
   std::uint64_t kernel_drops = 0;            // SO_RXQ_OVFL: the socket buffer overflowed
   std::uint64_t snapshots_written = 0;

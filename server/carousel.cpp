@@ -63,7 +63,7 @@ std::vector<std::vector<std::uint32_t>> sub_sequences(std::uint32_t k, std::uint
 }
 
 Carousel::Carousel(const proto::Packetized& packets, std::uint32_t j, std::uint64_t rate_bps,
-                   std::size_t header_overhead)
+                   std::size_t header_overhead, const Seal& seal)
     : announce_(packets.announce), header_overhead_(header_overhead) {
   if (j == 0) throw std::invalid_argument("j must be at least 1");
   if (rate_bps == 0) throw std::invalid_argument("the rate must be above 0");
@@ -72,7 +72,9 @@ Carousel::Carousel(const proto::Packetized& packets, std::uint32_t j, std::uint6
 
   std::uint64_t vertex_packets = 0;
   for (const auto& chunk : packets.chunks) vertex_packets += chunk.size();
-  const auto sizes = wire_sizes(packets, header_overhead);
+  // The signature trailer costs the same on every datagram, like the IP and UDP headers.
+  const std::size_t signature = seal ? proto::kSignatureSize : 0;
+  const auto sizes = wire_sizes(packets, header_overhead + signature);
   announce_.j = j;
   announce_.chunks = k;
   announce_.base_fragments = static_cast<std::uint32_t>(packets.base_fragments.size());
@@ -92,10 +94,12 @@ Carousel::Carousel(const proto::Packetized& packets, std::uint32_t j, std::uint6
   cycle_.reserve(announce_.packets_per_cycle);
   proto::Header header;
   header.session_id = session_id_;
+  if (seal) header.flags |= proto::flags::signed_packet;
   auto emit = [&](proto::PacketType type, std::span<const std::uint8_t> payload) {
     header.type = type;
     header.sequence = static_cast<std::uint32_t>(cycle_.size());
     cycle_.push_back(proto::frame(header, payload));
+    if (seal) seal(cycle_.back());
     bytes_per_cycle_ += cycle_.back().size();
   };
   for (const auto& sub_sequence : sub_sequences(k, j)) {
@@ -105,8 +109,8 @@ Carousel::Carousel(const proto::Packetized& packets, std::uint32_t j, std::uint6
       for (const auto& payload : packets.chunks[i]) emit(proto::PacketType::vertices, payload);
     }
   }
-  base_bytes_ = announce_payload.size() + kFrameOverhead;
-  for (const auto& fragment : packets.base_fragments) base_bytes_ += fragment.size() + kFrameOverhead;
+  base_bytes_ = announce_payload.size() + kFrameOverhead + signature;
+  for (const auto& fragment : packets.base_fragments) base_bytes_ += fragment.size() + kFrameOverhead + signature;
 }
 
 std::chrono::microseconds segment_time(const proto::Packetized& packets, std::uint32_t j, std::uint64_t rate_bps,

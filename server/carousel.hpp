@@ -4,6 +4,8 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
+#include <span>
 #include <vector>
 
 #include "proto/announce.hpp"
@@ -18,14 +20,18 @@ constexpr std::size_t kIpv6UdpOverhead = 48;
 // §4: the sub-sequences S_0 … S_(j-1) of chunk indices 0 … k-1 (S_r: i mod j = r).
 std::vector<std::vector<std::uint32_t>> sub_sequences(std::uint32_t k, std::uint32_t j);
 
+// Fills the signature trailer of one framed, signed datagram (common::SigningKey::seal).
+using Seal = std::function<void(std::span<std::uint8_t> datagram)>;
+
 // One cycle of framed datagrams, built once; a sender repeats it forever.
 // Header.sequence is a datagram's position in the cycle; the session id hashes the content.
 class Carousel {
  public:
   // j above max(1, k) is clamped to it (the protocol caps j at k: more would only repeat B).
-  // Throws std::invalid_argument if j or rate_bps is 0.
+  // Throws std::invalid_argument if j or rate_bps is 0. With `seal`, every datagram is
+  // framed signed and sealed here, once (the payloads must leave room for the trailer).
   Carousel(const proto::Packetized& packets, std::uint32_t j, std::uint64_t rate_bps,
-           std::size_t header_overhead = kIpv4UdpOverhead);
+           std::size_t header_overhead = kIpv4UdpOverhead, const Seal& seal = {});
 
   const std::vector<std::vector<std::uint8_t>>& cycle() const { return cycle_; }
   const proto::Announce& announce() const { return announce_; }

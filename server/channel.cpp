@@ -10,7 +10,9 @@
 
 #include "common/mesh_io.hpp"
 #include "common/multicast.hpp"
+#include "common/signing.hpp"
 #include "common/units.hpp"
+#include "proto/datagram.hpp"
 #include "proto/stream_file.hpp"
 #include "server/decompose/decomposer.hpp"
 
@@ -75,8 +77,11 @@ Broadcast prepare_broadcast(const ChannelConfig& config) {
   if (stream.base.positions.size() < 3 || stream.base.faces.empty()) {
     throw ConfigError("model " + config.model + " has no base mesh");
   }
-  const auto packets = proto::packetize(stream, config.packet_size);
-  const auto overhead = header_overhead(config);
+  // A signed datagram stays within --packet-size: its payloads leave room for the trailer.
+  const std::size_t signature = config.sign_key ? proto::kSignatureSize : 0;
+  const auto packets = proto::packetize(stream, config.packet_size - signature);
+  // For the latency rule the trailer is one more fixed cost per datagram, like the headers.
+  const auto overhead = header_overhead(config) + signature;
   const auto k = std::max<std::uint32_t>(1, static_cast<std::uint32_t>(packets.chunks.size()));
   std::uint32_t j = 1;
   if (config.j > 0) {
@@ -94,7 +99,12 @@ Broadcast prepare_broadcast(const ChannelConfig& config) {
                    segment.count() / 1000.0);
     }
   }
-  broadcast.carousel = std::make_shared<const Carousel>(packets, j, config.rate_bps, overhead);
+  Seal seal;
+  if (config.sign_key) {
+    // Signed once here: the send loop repeats these bytes and never signs.
+    seal = [key = &*config.sign_key](std::span<std::uint8_t> datagram) { key->seal(datagram); };
+  }
+  broadcast.carousel = std::make_shared<const Carousel>(packets, j, config.rate_bps, header_overhead(config), seal);
   broadcast.n = static_cast<std::uint32_t>(stream.base.positions.size() + stream.vertices.size());
   return broadcast;
 }
@@ -119,6 +129,12 @@ std::vector<std::string> describe(const ChannelConfig& config, const Broadcast& 
                 a.packets_per_cycle, a.base_fragments, a.vertex_packets,
                 static_cast<unsigned long long>(c.bytes_per_cycle()));
   lines.emplace_back(line);
+  if (config.sign_key) {
+    std::snprintf(line, sizeof line, "[%s] signed: Ed25519 key %s (fingerprint %s), %zu bytes per datagram",
+                  config.name.c_str(), config.sign_key_path.c_str(),
+                  common::fingerprint(config.sign_key->public_key()).c_str(), proto::kSignatureSize);
+    lines.emplace_back(line);
+  }
   std::snprintf(line, sizeof line,
                 "[%s] cycle time s = %s, segment time s/j = %s, expected tune-in wait s/(2j) = %s; "
                 "redundancy (j-1)/k = %.2f%%, measured extra bytes per cycle %.0f = %.2f%%",

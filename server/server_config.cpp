@@ -20,7 +20,8 @@ namespace {
 const std::set<std::string>& channel_keys() {
   static const std::set<std::string> keys{"model",   "group",      "interface",  "ttl",        "loopback",
                                           "source",  "rate",       "j",          "latency",    "packet-size",
-                                          "quant-bits", "base-faces", "feature-angle", "drop", "seed"};
+                                          "quant-bits", "base-faces", "feature-angle", "drop", "seed",
+                                          "sign-key"};
   return keys;
 }
 
@@ -118,6 +119,14 @@ ChannelConfig make_channel(const std::string& name, const Settings& settings) {
   if (auto t = get(settings, "seed"); !t.empty()) {
     if (!parse_number(t, &c.seed)) throw fail("seed must be a whole number: " + t);
   }
+  if (auto t = get(settings, "sign-key"); !t.empty()) {
+    try {
+      c.sign_key = common::load_signing_key(t);
+    } catch (const common::KeyFileError& e) {
+      throw fail(e.what());
+    }
+    c.sign_key_path = t;
+  }
   return c;
 }
 
@@ -145,6 +154,7 @@ std::optional<CommandLine> parse_command_line(int argc, const char* const* argv,
   option("feature-angle", "feature-edge dihedral angle for mesh input")->type_name("DEG");
   option("drop", "drop this seeded fraction of datagrams before sending (demos, tests)")->type_name("P");
   option("seed", "seed of the drop pattern (default 1)")->type_name("S");
+  option("sign-key", "sign every datagram with this Ed25519 secret key (meshcast-keygen)")->type_name("FILE");
   std::string log_level;
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off (default info)")->type_name("LEVEL");
   app.add_option("--config", result.config_path, "config file: top-level defaults and one [section] per channel")

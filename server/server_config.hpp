@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/multicast.hpp"
+#include "common/signing.hpp"
 
 namespace meshcast::server {
 
@@ -34,6 +35,8 @@ struct ChannelConfig {
   std::optional<double> feature_angle_deg;  // unset: the decomposer's default
   double drop = 0;
   std::uint64_t seed = 1;
+  std::string sign_key_path;                  // empty: datagrams go unsigned
+  std::optional<common::SigningKey> sign_key; // loaded (and checked) with the config
 };
 
 struct ServerConfig {

@@ -1,0 +1,321 @@
+// Guards signed broadcasts end to end on loopback: a forger on the group cannot change a verifying client's mesh,
+// a client without --verify-key works with a signing server, and a verifying client takes nothing unsigned.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <asio/io_context.hpp>
+#include <nlohmann/json.hpp>
+
+#include "common/mesh_io.hpp"
+#include "common/multicast.hpp"
+#include "common/signing.hpp"
+#include "proto/announce.hpp"
+#include "proto/datagram.hpp"
+#include "proto/vertex_packet.hpp"
+#include "server/channel.hpp"
+#include "server/server_config.hpp"
+
+namespace meshcast::client {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+const std::string kBin = MESHCAST_BIN_DIR;
+const std::string kModel = std::string(MESHCAST_TEST_DATA) + "/fandisk.off";
+
+// A child process (execv), output into `log`; killed on destruction.
+class Child {
+ public:
+  Child(const std::vector<std::string>& argv, const std::string& log) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) {
+        ::dup2(fd, 1);
+        ::dup2(fd, 2);
+      }
+      std::vector<char*> args;
+      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+      args.push_back(nullptr);
+      ::execv(args[0], args.data());
+      ::_exit(127);
+    }
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+  ~Child() {
+    if (!code_) {
+      ::kill(pid_, SIGKILL);
+      wait(5s);
+    }
+  }
+  std::optional<int> wait(std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (!code_) {
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        break;
+      }
+      if (std::chrono::steady_clock::now() >= deadline) break;
+      std::this_thread::sleep_for(20ms);
+    }
+    return code_;
+  }
+  bool done() { return wait(0ms).has_value(); }
+  int stop() {
+    if (!code_) ::kill(pid_, SIGTERM);
+    return wait(20s).value_or(-1);
+  }
+
+ private:
+  pid_t pid_ = -1;
+  std::optional<int> code_;
+};
+
+std::string text_of(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+nlohmann::json json_of(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) return nullptr;
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+// The strict form of "the same mesh": the same vertex positions, every one, bit for bit,
+// and the same number of faces.
+struct MeshPrint {
+  std::vector<std::array<double, 3>> positions;  // sorted
+  std::size_t faces = 0;
+  bool operator==(const MeshPrint&) const = default;
+};
+
+MeshPrint print_of(const fs::path& path) {
+  MeshPrint p;
+  auto read = geometry::read_mesh(path.string());
+  EXPECT_TRUE(read.ok()) << path << ": " << read.error;
+  if (!read.ok()) return p;
+  for (const auto v : read.mesh.vertices()) {
+    const auto& q = read.mesh.point(v);
+    p.positions.push_back({q[0], q[1], q[2]});
+  }
+  std::sort(p.positions.begin(), p.positions.end());
+  p.faces = read.mesh.n_faces();
+  return p;
+}
+
+class SignedLoopbackTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(fs::exists(kBin + "/meshcast-client")) << "build the meshcast-client target first";
+    ASSERT_TRUE(fs::exists(kBin + "/meshcast-server")) << "build the meshcast-server target first";
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("meshcast-signed-" + std::to_string(::getpid()) + "-" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    key_ = common::SigningKey::generate();
+    common::save_key_pair(*key_, path("server.key"), path("server.pub"), false);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  // A group of our own (ports 5300-5399 on 239.255.93.x) so parallel suites never meet.
+  static std::string new_group() {
+    static int serial = 0;
+    const int n = (::getpid() + serial++) % 90;
+    return "239.255.93." + std::to_string(10 + n) + ":" + std::to_string(5300 + n);
+  }
+
+  std::unique_ptr<Child> server(const std::string& group, const std::vector<std::string>& extra,
+                                const std::string& name) {
+    std::vector<std::string> argv = {kBin + "/meshcast-server", "--model", kModel, "--group", group,
+                                     "--interface", "127.0.0.1", "--log-level", "warn"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return std::make_unique<Child>(argv, path(name + ".log"));
+  }
+
+  std::unique_ptr<Child> client(const std::string& group, const std::vector<std::string>& extra,
+                                const std::string& name) {
+    std::vector<std::string> argv = {kBin + "/meshcast-client", "--group", group, "--interface", "127.0.0.1",
+                                     "--out", path(name), "--status", path(name + ".json"), "--status-every",
+                                     "100ms", "--format", "ply"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return std::make_unique<Child>(argv, path(name + ".log"));
+  }
+
+  fs::path dir_;
+  std::optional<common::SigningKey> key_;
+};
+
+// The forger: the same model and parameters as the server (so the same session id), every
+// ANNOUNCE moved (a fake base mesh) and every vertex shifted, framed with a valid CRC and
+// signed with its own key.
+std::vector<std::vector<std::uint8_t>> forgeries(const server::Settings& settings, std::uint64_t* session_id) {
+  auto config = server::make_channel("main", settings);
+  const auto forger_key = common::SigningKey::generate();
+  config.sign_key = forger_key;
+  const auto broadcast = server::prepare_broadcast(config);
+  *session_id = broadcast.carousel->session_id();
+  std::vector<std::vector<std::uint8_t>> out;
+  for (const auto& d : broadcast.carousel->cycle()) {
+    auto f = proto::unframe(d);
+    EXPECT_TRUE(f);
+    std::vector<std::uint8_t> payload;
+    if (f->header.type == proto::PacketType::announce) {
+      auto a = proto::decode_announce(f->payload);
+      EXPECT_TRUE(a);
+      const double dx = a->box.max[0] - a->box.min[0];
+      a->box.min[0] += 0.5 * dx;
+      a->box.max[0] += 0.5 * dx;
+      payload = proto::encode_announce(*a);
+    } else if (f->header.type == proto::PacketType::vertices) {
+      auto p = proto::decode_vertex_packet(f->payload);
+      EXPECT_TRUE(p);
+      for (auto& v : p->vertices) v.position.y ^= 0x0f0f;
+      payload = proto::encode_vertex_packet(*p);
+    } else {
+      continue;
+    }
+    auto forged = proto::frame(f->header, payload);
+    forger_key.seal(forged);
+    EXPECT_TRUE(proto::unframe(forged));  // valid framing and CRC: only the key is wrong
+    out.push_back(std::move(forged));
+  }
+  return out;
+}
+
+TEST_F(SignedLoopbackTest, ForgerCannotChangeAVerifyingClientsMesh) {
+  const std::string attacked = new_group();
+  const std::string clean = new_group();
+  const std::vector<std::string> params = {"--rate", "8M", "--j", "2", "--sign-key", path("server.key")};
+  // The forger's copy of the broadcast, built before anything is on the air.
+  server::Settings settings{{"model", kModel}, {"group", attacked}, {"interface", "127.0.0.1"},
+                            {"rate", "8M"},    {"j", "2"},          {"sign-key", path("server.key")}};
+  std::uint64_t forged_session = 0;
+  const auto forged = forgeries(settings, &forged_session);
+  ASSERT_GT(forged.size(), 10u);
+
+  asio::io_context io;
+  std::string error;
+  const auto group = common::parse_group(attacked, &error);
+  ASSERT_TRUE(group) << error;
+  common::SenderOptions options;
+  options.interface = "127.0.0.1";
+  auto socket = common::open_sender(io, *group, options);
+  std::size_t sent = 0;
+  auto flood = [&] {
+    for (const auto& d : forged) {
+      std::error_code ec;
+      socket.send(asio::buffer(d), 0, ec);
+      if (!ec) ++sent;
+    }
+  };
+  flood();  // the forger is first on the air
+
+  // The same broadcast on a second group with no forger: the reference, taken by a client
+  // without --verify-key (so this also shows a plain client works with a signing server).
+  auto reference_server = server(clean, params, "reference-server");
+  auto reference = client(clean, {"--exit-when", "complete", "--timeout", "30s"}, "reference");
+  auto srv = server(attacked, params, "server");
+  auto verifying = client(attacked, {"--exit-when", "complete", "--timeout", "30s", "--verify-key", path("server.pub")},
+                          "verifying");
+  auto plain = client(attacked, {"--exit-when", "complete", "--timeout", "30s"}, "plain");
+  const auto deadline = std::chrono::steady_clock::now() + 40s;
+  while (!(verifying->done() && plain->done()) && std::chrono::steady_clock::now() < deadline) {
+    flood();
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_EQ(verifying->wait(1s), 0) << text_of(dir_ / "verifying.log");
+  ASSERT_EQ(reference->wait(30s), 0) << text_of(dir_ / "reference.log");
+  plain->stop();  // it may never complete: the forged announcement can be the one it took
+
+  const auto v = json_of(dir_ / "verifying.json");
+  const auto r = json_of(dir_ / "reference.json");
+  const auto p = json_of(dir_ / "plain.json");
+  char id[17];
+  std::snprintf(id, sizeof id, "%016llx", static_cast<unsigned long long>(forged_session));
+  EXPECT_EQ(v["session"], id) << "the forgeries must carry the real session id, or the test proves nothing";
+  EXPECT_EQ(v["state"], "complete");
+  EXPECT_GT(v["packets_forged"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(v["packets_unsigned"], 0);
+  EXPECT_EQ(v["packets_invalid"], 0);
+  EXPECT_EQ(r["state"], "complete");
+  EXPECT_EQ(r["packets_invalid"], 0);
+  EXPECT_EQ(r["packets_forged"], 0);
+  EXPECT_EQ(r["session"], v["session"]);
+
+  const auto verified_mesh = print_of(dir_ / "verifying" / "fandisk-latest.ply");
+  const auto reference_mesh = print_of(dir_ / "reference" / "fandisk-latest.ply");
+  EXPECT_GT(reference_mesh.positions.size(), 6000u);
+  EXPECT_TRUE(verified_mesh == reference_mesh) << verified_mesh.positions.size() << " vs "
+                                               << reference_mesh.positions.size() << " vertices";
+  // The same traffic reached a client that does not verify, and the forger got through to it.
+  EXPECT_GT(sent, 0u);
+  EXPECT_EQ(p["session"], v["session"]);
+  EXPECT_EQ(p["packets_forged"], 0);
+  const auto plain_file = dir_ / "plain" / "fandisk-latest.ply";
+  if (fs::exists(plain_file)) {
+    EXPECT_FALSE(print_of(plain_file) == reference_mesh) << "the unverified client should have taken forgeries";
+  } else {
+    EXPECT_NE(p["state"], "complete");
+  }
+  EXPECT_EQ(srv->stop(), 0);
+  EXPECT_EQ(reference_server->stop(), 0);
+}
+
+TEST_F(SignedLoopbackTest, VerifyingClientTakesNothingFromAnUnsignedServer) {
+  const std::string group = new_group();
+  auto srv = server(group, {"--rate", "8M"}, "server");
+  auto cl = client(group, {"--timeout", "2s", "--verify-key", path("server.pub")}, "c");
+  EXPECT_EQ(cl->wait(20s), 3) << text_of(dir_ / "c.log");  // timed out, never got anything
+  const auto s = json_of(dir_ / "c.json");
+  EXPECT_EQ(s["state"], "listening");
+  EXPECT_GT(s["packets_unsigned"].get<std::uint64_t>(), 10u);
+  EXPECT_EQ(s["packets_unsigned"], s["packets_received"]);
+  EXPECT_EQ(s["packets_accepted"], 0);
+  EXPECT_EQ(s["packets_forged"], 0);
+  EXPECT_EQ(s["session"], "");
+  EXPECT_FALSE(fs::exists(dir_ / "c" / "fandisk-latest.ply"));
+  EXPECT_EQ(srv->stop(), 0);
+}
+
+TEST_F(SignedLoopbackTest, BadKeyFilesAreOneLineAndExitTwo) {
+  const std::string group = new_group();
+  {
+    std::ofstream(path("short.pub")) << "meshcast-ed25519-public abcd\n";
+  }
+  auto srv = server(group, {"--sign-key", path("server.pub")}, "server");
+  EXPECT_EQ(srv->wait(20s), 2);
+  const auto server_log = text_of(dir_ / "server.log");
+  EXPECT_NE(server_log.find("other half"), std::string::npos) << server_log;
+  EXPECT_EQ(std::count(server_log.begin(), server_log.end(), '\n'), 1) << server_log;
+  auto cl = client(group, {"--verify-key", path("short.pub")}, "c");
+  EXPECT_EQ(cl->wait(20s), 2);
+  const auto client_log = text_of(dir_ / "c.log");
+  EXPECT_NE(client_log.find("2 bytes, not 32"), std::string::npos) << client_log;
+  EXPECT_EQ(std::count(client_log.begin(), client_log.end(), '\n'), 1) << client_log;
+}
+
+}  // namespace
+}  // namespace meshcast::client

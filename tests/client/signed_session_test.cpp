@@ -1,0 +1,229 @@
+// Guards the verifying session: only datagrams signed by its key reach the state machine; unsigned and forged ones are counted.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <random>
+#include <set>
+
+#include "client/session.hpp"
+#include "common/signing.hpp"
+#include "proto/crc32c.hpp"
+#include "proto/datagram.hpp"
+#include "proto/packetizer.hpp"
+#include "proto/vertex_packet.hpp"
+#include "server/carousel.hpp"
+
+namespace meshcast::client {
+namespace {
+
+using Datagram = std::vector<std::uint8_t>;
+using Cycle = std::vector<Datagram>;
+
+proto::Stream grid_stream() {
+  proto::Stream s;
+  s.model_name = "grid";
+  s.box = {{0, 0, 0}, {1, 1, 1}};
+  s.quant_bits = 16;
+  s.chunk_size = 100;
+  constexpr std::uint32_t side = 10, step = 65535 / (side - 1);
+  for (std::uint32_t y = 0; y < side; ++y)
+    for (std::uint32_t x = 0; x < side; ++x) {
+      s.base.positions.push_back({x * step, y * step, 0});
+      s.base.feature_vertex.push_back(false);
+    }
+  for (std::uint32_t y = 0; y + 1 < side; ++y)
+    for (std::uint32_t x = 0; x + 1 < side; ++x) {
+      const std::uint32_t v = y * side + x;
+      s.base.faces.push_back({v, v + 1, v + side});
+      s.base.faces.push_back({v + 1, v + side + 1, v + side});
+    }
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<std::uint32_t> coord(0, 65535);
+  for (std::uint32_t i = 0; i < 600; ++i) s.vertices.push_back({{coord(rng), coord(rng), 0}, false});
+  return s;
+}
+
+// One cycle as the server builds it: signed with `key`, or unsigned without one.
+Cycle cycle_of(const proto::Stream& stream, const common::SigningKey* key) {
+  const std::size_t packet_size = 512;
+  const auto packets = proto::packetize(stream, key ? packet_size - proto::kSignatureSize : packet_size);
+  server::Seal seal;
+  if (key) seal = [key](std::span<std::uint8_t> d) { key->seal(d); };
+  server::Carousel carousel(packets, 2, 1'000'000, server::kIpv4UdpOverhead, seal);
+  for (const auto& d : carousel.cycle()) EXPECT_LE(d.size(), packet_size);
+  return carousel.cycle();
+}
+
+void fix_crc(Datagram& d, std::size_t signature) {
+  const std::size_t at = d.size() - signature - proto::kTrailerSize;
+  const std::uint32_t crc = proto::crc32c(std::span(d).first(at));
+  for (int i = 0; i < 4; ++i) d[at + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+}
+
+// A forger's copy of a vertex datagram: every position moved, the CRC made right again,
+// the signed flag and trailer kept (the signature no longer matches).
+Datagram shifted(const Datagram& d) {
+  auto f = proto::unframe(d);
+  EXPECT_TRUE(f);
+  auto packet = proto::decode_vertex_packet(f->payload);
+  EXPECT_TRUE(packet);
+  for (auto& v : packet->vertices) v.position.x ^= 0x5555;
+  const auto payload = proto::encode_vertex_packet(*packet);
+  EXPECT_EQ(payload.size(), f->payload.size());
+  Datagram out = d;
+  std::copy(payload.begin(), payload.end(), out.begin() + proto::kHeaderSize);
+  fix_crc(out, proto::kSignatureSize);
+  return out;
+}
+
+// What a shell would hold at the end: the base mesh and every delivered vertex by rank.
+struct Received {
+  std::optional<proto::BaseMesh> base;
+  std::map<std::uint32_t, proto::StreamVertex> vertices;
+  bool complete = false;
+};
+
+Received run(Session& session, const std::vector<Datagram>& datagrams) {
+  Received r;
+  for (const auto& d : datagrams) {
+    auto e = session.push(d);
+    if (e.session_changed) r = {};
+    if (e.base) r.base = std::move(e.base);
+    for (const auto& p : e.vertices)
+      for (std::size_t i = 0; i < p.vertices.size(); ++i) r.vertices.emplace(p.first_rank + i, p.vertices[i]);
+    if (e.complete) r.complete = true;
+  }
+  return r;
+}
+
+SessionOptions verifying(const common::SigningKey& key) {
+  SessionOptions options;
+  options.verifier = std::make_shared<const common::Verifier>(key.public_key());
+  return options;
+}
+
+TEST(SignedSessionTest, VerifyingSessionCompletesOnASignedCycle) {
+  const auto key = common::SigningKey::generate();
+  const auto stream = grid_stream();
+  const auto cycle = cycle_of(stream, &key);
+  Session session(verifying(key));
+  const auto r = run(session, cycle);
+  EXPECT_TRUE(r.complete);
+  ASSERT_TRUE(r.base);
+  EXPECT_EQ(*r.base, stream.base);
+  EXPECT_EQ(r.vertices.size(), stream.vertices.size());
+  EXPECT_EQ(session.counters().packets_unsigned, 0u);
+  EXPECT_EQ(session.counters().packets_forged, 0u);
+  EXPECT_EQ(session.counters().packets_invalid, 0u);
+}
+
+TEST(SignedSessionTest, SessionWithoutVerifierIgnoresTheTrailer) {
+  const auto key = common::SigningKey::generate();
+  const auto stream = grid_stream();
+  Session plain;
+  const auto r = run(plain, cycle_of(stream, &key));
+  EXPECT_TRUE(r.complete);
+  EXPECT_EQ(r.vertices.size(), stream.vertices.size());
+  EXPECT_EQ(plain.counters().packets_invalid, 0u);
+}
+
+TEST(SignedSessionTest, UnsignedDatagramsAreCountedAndChangeNothing) {
+  const auto key = common::SigningKey::generate();
+  const auto cycle = cycle_of(grid_stream(), nullptr);
+  Session session(verifying(key));
+  const auto r = run(session, cycle);
+  EXPECT_FALSE(r.base);
+  EXPECT_TRUE(r.vertices.empty());
+  EXPECT_EQ(session.state(), SessionState::listening);
+  EXPECT_EQ(session.counters().packets_unsigned, cycle.size());
+  EXPECT_EQ(session.counters().packets_forged, 0u);
+  EXPECT_EQ(session.counters().packets_accepted, 0u);
+  EXPECT_EQ(session.buffered_bytes(), 0u);  // nothing held for later either
+}
+
+TEST(SignedSessionTest, AnotherKeysCycleIsForged) {
+  const auto key = common::SigningKey::generate();
+  const auto forger = common::SigningKey::generate();
+  const auto cycle = cycle_of(grid_stream(), &forger);
+  Session session(verifying(key));
+  const auto r = run(session, cycle);
+  EXPECT_FALSE(r.base);
+  EXPECT_EQ(session.state(), SessionState::listening);
+  EXPECT_EQ(session.counters().packets_forged, cycle.size());
+  EXPECT_EQ(session.counters().packets_unsigned, 0u);
+}
+
+TEST(SignedSessionTest, StrippedOrCorruptSignaturesAreCountedApart) {
+  const auto key = common::SigningKey::generate();
+  const auto cycle = cycle_of(grid_stream(), &key);
+  Session session(verifying(key));
+  // The signature cut off and the flag cleared: a well-framed unsigned datagram.
+  Datagram stripped = cycle[0];
+  stripped.resize(stripped.size() - proto::kSignatureSize);
+  stripped[6] = 0;
+  fix_crc(stripped, 0);
+  ASSERT_TRUE(proto::unframe(stripped));
+  EXPECT_EQ(session.push(stripped).verdict, Verdict::unsigned_datagram);
+  Datagram flipped = cycle[0];
+  flipped.back() ^= 1;
+  EXPECT_EQ(session.push(flipped).verdict, Verdict::forged);
+  Datagram noise = cycle[0];
+  noise[30] ^= 1;  // the CRC catches it first: invalid, not forged
+  EXPECT_EQ(session.push(noise).verdict, Verdict::invalid);
+  EXPECT_EQ(session.counters().packets_unsigned, 1u);
+  EXPECT_EQ(session.counters().packets_forged, 1u);
+  EXPECT_EQ(session.counters().packets_invalid, 1u);
+  EXPECT_EQ(session.push(cycle[0]).verdict, Verdict::accepted);
+}
+
+TEST(SignedSessionTest, ForgerInterleavedWithTheServerCannotChangeTheResult) {
+  const auto key = common::SigningKey::generate();
+  const auto stream = grid_stream();
+  const auto cycle = cycle_of(stream, &key);
+  // The forger sends its shifted copy of each vertex datagram just before the real one,
+  // and an unsigned copy too, so that an unverified session would take the forgeries first.
+  std::vector<Datagram> attacked;
+  std::size_t forged = 0, unsigned_copies = 0;
+  for (const auto& d : cycle) {
+    const auto f = proto::unframe(d);
+    ASSERT_TRUE(f);
+    if (f->header.type == proto::PacketType::vertices) {
+      attacked.push_back(shifted(d));
+      ++forged;
+      Datagram plain = shifted(d);
+      plain.resize(plain.size() - proto::kSignatureSize);
+      plain[6] = 0;
+      fix_crc(plain, 0);
+      attacked.push_back(plain);
+      ++unsigned_copies;
+    }
+    attacked.push_back(d);
+  }
+  Session clean(verifying(key));
+  const auto expected = run(clean, cycle);
+  Session session(verifying(key));
+  const auto got = run(session, attacked);
+  ASSERT_TRUE(got.complete);
+  EXPECT_EQ(got.base, expected.base);
+  EXPECT_EQ(got.vertices, expected.vertices);
+  EXPECT_EQ(session.counters().packets_forged, forged);
+  EXPECT_EQ(session.counters().packets_unsigned, unsigned_copies);
+  // Without a verifier the same traffic does change the result: the forgeries win.
+  Session unverified;
+  const auto fooled = run(unverified, attacked);
+  EXPECT_NE(fooled.vertices, expected.vertices);
+}
+
+TEST(SignedSessionTest, ReplayedSignedDatagramsAreDuplicates) {
+  const auto key = common::SigningKey::generate();
+  const auto cycle = cycle_of(grid_stream(), &key);
+  Session session(verifying(key));
+  run(session, cycle);
+  const auto accepted = session.counters().packets_accepted;
+  run(session, cycle);
+  EXPECT_EQ(session.counters().packets_accepted - accepted, 2u);  // only the two announcements, as always
+  EXPECT_EQ(session.state(), SessionState::complete);
+}
+
+}  // namespace
+}  // namespace meshcast::client
