@@ -51,8 +51,10 @@ if(NOT MESHCAST_FUZZ AND NOT MESHCAST_SANITIZE)
   add_test(NAME deploy_dockerfile_lint
            COMMAND ${deploy_check} lint --linter ${PROJECT_SOURCE_DIR}/build/tools/node_modules/.bin/dockerfile-utils)
   add_test(NAME deploy_docker_commands COMMAND ${deploy_check} commands)
+  # docker/check-build (run by hand) can replay every instruction of the build stage.
+  add_test(NAME deploy_check_build_plan COMMAND bash ${PROJECT_SOURCE_DIR}/docker/check-build --plan)
   set_tests_properties(deploy_install deploy_units deploy_sd_notify deploy_compose_config deploy_dockerfile_lint
-                       deploy_docker_commands PROPERTIES LABELS deploy TIMEOUT 120)
+                       deploy_docker_commands deploy_check_build_plan PROPERTIES LABELS deploy TIMEOUT 120)
   set_tests_properties(deploy_install PROPERTIES FIXTURES_SETUP deploy_prefix)
   set_tests_properties(deploy_units PROPERTIES FIXTURES_REQUIRED deploy_prefix)
 endif()
