@@ -15,6 +15,13 @@ target_compile_definitions(bench_client PRIVATE MESHCAST_TEST_DATA="${CMAKE_BINA
 
 # bench_rebuild: insertions/s and bytes/vertex of the rebuild engine beside the bare-split floor and
 # CGAL's Advancing Front peer (header-only, benchmark-only), incl. a 1.66M-vertex Loop-subdivided fandisk (issue 4).
+# CGAL's own config brings its GMP/MPFR link (its number types need them even header-only).
+find_package(CGAL REQUIRED)
 add_executable(bench_rebuild ${CMAKE_CURRENT_SOURCE_DIR}/rebuild.cpp)
-target_link_libraries(bench_rebuild PRIVATE meshcast_client meshcast_server gmp mpfr)
+target_link_libraries(bench_rebuild PRIVATE meshcast_client meshcast_server CGAL::CGAL)
 target_compile_definitions(bench_rebuild PRIVATE MESHCAST_TEST_DATA="${CMAKE_BINARY_DIR}/test-data")
+
+# bench_signing: bytes per signed packet and vertex, Ed25519 verifications/s, and the session's push rate
+# with verification beside the same push without it (issue 9).
+add_executable(bench_signing ${CMAKE_CURRENT_SOURCE_DIR}/signing.cpp)
+target_link_libraries(bench_signing PRIVATE meshcast_client meshcast_server)
