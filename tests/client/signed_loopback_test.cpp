@@ -274,6 +274,8 @@ TEST_F(SignedLoopbackTest, ForgerCannotChangeAVerifyingClientsMesh) {
   EXPECT_GT(sent, 0u);
   EXPECT_EQ(p["session"], v["session"]);
   EXPECT_EQ(p["packets_forged"], 0);
+  // Real and forged announcements of one session disagree: whichever it took, it dropped the other kind.
+  EXPECT_GT(p["packets_invalid"].get<std::uint64_t>(), 0u);
   const auto plain_file = dir_ / "plain" / "fandisk-latest.ply";
   if (fs::exists(plain_file)) {
     EXPECT_FALSE(print_of(plain_file) == reference_mesh) << "the unverified client should have taken forgeries";

@@ -225,5 +225,40 @@ TEST(SignedSessionTest, ReplayedSignedDatagramsAreDuplicates) {
   EXPECT_EQ(session.state(), SessionState::complete);
 }
 
+TEST(SignedSessionTest, ReplayOfAnOldSessionActsAsARestartAndTheLiveOneWinsBack) {
+  const auto key = common::SigningKey::generate();
+  auto old_stream = grid_stream();
+  old_stream.model_name = "old";
+  const auto old_cycle = cycle_of(old_stream, &key);
+  const auto live_cycle = cycle_of(grid_stream(), &key);
+  Session session(verifying(key));
+  run(session, live_cycle);
+  ASSERT_EQ(session.state(), SessionState::complete);
+  const auto live_id = session.session_id();
+  // Old signed datagrams between live ones stay strangers (held a moment, then dropped).
+  const auto strangers = session.counters().packets_other_session;
+  for (std::size_t i = 0; i < 10; ++i) {
+    EXPECT_FALSE(session.push(old_cycle[i]).session_changed);
+    EXPECT_FALSE(session.push(live_cycle[i]).session_changed);
+  }
+  EXPECT_EQ(session.session_id(), live_id);
+  EXPECT_EQ(session.counters().packets_other_session - strangers, 10u);
+  // Two old announcements in a row look like a restart with the old broadcast: genuine, not forged.
+  std::vector<Datagram> announces;
+  for (const auto& d : old_cycle)
+    if (proto::unframe(d)->header.type == proto::PacketType::announce) announces.push_back(d);
+  ASSERT_GE(announces.size(), 2u);
+  session.push(announces[0]);
+  EXPECT_TRUE(session.push(announces[1]).session_changed);
+  EXPECT_NE(session.session_id(), live_id);
+  EXPECT_EQ(session.announce()->model_name, "old");
+  // When the replay stops, a streak of the live broadcast takes over again.
+  bool back = false;
+  for (const auto& d : live_cycle) back = session.push(d).session_changed || back;
+  EXPECT_TRUE(back);
+  EXPECT_EQ(session.session_id(), live_id);
+  EXPECT_EQ(session.counters().packets_forged, 0u);
+}
+
 }  // namespace
 }  // namespace meshcast::client
