@@ -60,6 +60,11 @@ int main(int argc, char** argv) {
       write(dir / "packet" / ("base-" + std::to_string(i++)), frame({PacketType::base, 0, 1, 1}, f));
     for (const auto& chunk : packets.chunks)
       write(dir / "packet" / ("vertices-" + std::to_string(i++)), frame({PacketType::vertices, 0, 1, 2}, chunk[0]));
+    // The signed layout (PROTOCOL.md §10); the fuzzers do not verify, so a zero trailer will do.
+    write(dir / "packet" / ("signed-announce-" + std::to_string(bits)),
+          frame({PacketType::announce, flags::signed_packet, 1, 0}, encode_announce(packets.announce)));
+    write(dir / "packet" / ("signed-vertices-" + std::to_string(bits)),
+          frame({PacketType::vertices, flags::signed_packet, 1, 2}, packets.chunks[0][0]));
   }
   write(dir / "stream_file" / "empty", encode_stream_file(testing::make_stream(0)));
   fs::create_directories(dir / "engine");
