@@ -1,10 +1,13 @@
 #include "client/rebuilder.hpp"
 
+#include <algorithm>
+
 #include "common/base_mesh.hpp"
 
 namespace meshcast::client {
 
-Rebuilder::Rebuilder(std::optional<RegionOfInterest> roi) : roi_(roi) {}
+Rebuilder::Rebuilder(std::optional<RegionOfInterest> roi, std::size_t max_vertices)
+    : roi_(roi), max_vertices_(max_vertices) {}
 
 void Rebuilder::reset() {
   engine_.reset();
@@ -24,7 +27,9 @@ Applied Rebuilder::apply(Event&& event, const proto::Announce* announce, const s
     quantizer_.emplace(announce->box, announce->quant_bits);
     model_name_ = announce->model_name;
     auto base = geometry::to_mesh(*event.base, *quantizer_, &rejected_base_faces_);
-    const std::size_t expected = std::size_t{announce->base_vertices} + announce->stream_vertices;
+    // The engine sizes its arrays, grid and vertex cap from this; past the cap it rejects.
+    const std::size_t expected =
+        std::min(max_vertices_, std::size_t{announce->base_vertices} + announce->stream_vertices);
     engine_ = std::make_unique<RebuildEngine>(std::move(base), announce->box, announce->flip, expected, roi_);
     applied.base_ready = true;
     if (on_base) on_base();

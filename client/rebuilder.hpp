@@ -29,7 +29,13 @@ struct Applied {
 // snapshot before applying an event whose session_changed is set; apply() then starts over.
 class Rebuilder {
  public:
-  explicit Rebuilder(std::optional<RegionOfInterest> roi = std::nullopt);
+  // The largest model, in vertices, whatever its ANNOUNCE claims: a forged count must not
+  // size the engine. The engine accepts up to twice its expected count, so memory stays
+  // below 2 × 8.4M vertices × about 270 bytes = 4.5 GB.
+  static constexpr std::size_t kDefaultMaxVertices = std::size_t{1} << 23;
+
+  explicit Rebuilder(std::optional<RegionOfInterest> roi = std::nullopt,
+                     std::size_t max_vertices = kDefaultMaxVertices);
 
   // `announce` is the session's (Session::announce()) when the event carries a base or vertices.
   // `on_base` runs once the engine holds the bare base mesh, before any vertex goes in.
@@ -49,6 +55,7 @@ class Rebuilder {
   void reset();
 
   std::optional<RegionOfInterest> roi_;
+  std::size_t max_vertices_;
   std::unique_ptr<RebuildEngine> engine_;
   std::optional<proto::Quantizer> quantizer_;
   std::string model_name_;

@@ -1,0 +1,52 @@
+// Guards the Rebuilder's memory bound: an ANNOUNCE's vertex count never sizes the engine past the cap.
+#include <gtest/gtest.h>
+
+#include "client/rebuilder.hpp"
+
+namespace meshcast::client {
+namespace {
+
+proto::BaseMesh tetrahedron() {
+  proto::BaseMesh b;
+  b.positions = {{0, 0, 0}, {65535, 0, 0}, {0, 65535, 0}, {0, 0, 65535}};
+  b.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  b.feature_vertex.assign(4, false);
+  return b;
+}
+
+proto::Announce announce_of(std::uint32_t stream_vertices) {
+  proto::Announce a;
+  a.model_name = "tetra";
+  a.box = {{0, 0, 0}, {1, 1, 1}};
+  a.base_vertices = 4;
+  a.base_faces = 4;
+  a.stream_vertices = stream_vertices;
+  return a;
+}
+
+std::size_t vertex_cap_after_base(Rebuilder& rebuilder, const proto::Announce& announce) {
+  Event event;
+  event.verdict = Verdict::accepted;
+  event.base = tetrahedron();
+  EXPECT_TRUE(rebuilder.apply(std::move(event), &announce).base_ready);
+  return rebuilder.engine()->vertex_cap();
+}
+
+TEST(RebuilderTest, AForgedHugeVertexCountIsCappedBeforeTheEngineIsSized) {
+  Rebuilder rebuilder(std::nullopt, 1000);
+  // 2^28 announced vertices would reserve tens of GB; the cap keeps the engine at 2 × 1000 + 64.
+  EXPECT_EQ(vertex_cap_after_base(rebuilder, announce_of(1u << 28)), 2 * 1000 + 64);
+}
+
+TEST(RebuilderTest, AModelBelowTheCapIsSizedByItsAnnouncement) {
+  Rebuilder rebuilder(std::nullopt, 1000);
+  EXPECT_EQ(vertex_cap_after_base(rebuilder, announce_of(96)), 2 * 100 + 64);
+}
+
+TEST(RebuilderTest, TheDefaultCapBoundsTheLargestAnnouncement) {
+  Rebuilder rebuilder;
+  EXPECT_EQ(vertex_cap_after_base(rebuilder, announce_of(1u << 28)), 2 * Rebuilder::kDefaultMaxVertices + 64);
+}
+
+}  // namespace
+}  // namespace meshcast::client
