@@ -21,6 +21,7 @@
 #include "common/cli_units.hpp"
 #include "common/logging.hpp"
 #include "common/mesh_io.hpp"
+#include "common/signing.hpp"
 #include "common/surface_distance.hpp"
 #include "proto/datagram.hpp"
 #include "proto/packetizer.hpp"
@@ -50,6 +51,8 @@ struct Options {
   std::size_t base_faces = 1000;
   int quant_bits = proto::kDefaultQuantBits;
   std::string log_level = "warn";
+  std::string sign_key;    // sign the cycle as meshcast-server --sign-key does
+  std::string verify_key;  // verify as meshcast-client --verify-key does
 };
 
 struct UsageError : std::runtime_error {
@@ -92,14 +95,25 @@ int run(const Options& o) {
   // The lossless rebuild cut to N vertices: a client that heard only the first N of the stream.
   if (o.vertices > 0 && o.vertices < stream.vertices.size()) stream.vertices.resize(o.vertices);
   const auto rate = common::parse_rate(o.rate);
-  const auto packets = proto::packetize(stream, o.packet_size);
-  const server::Carousel carousel(packets, o.j, *rate);
+  std::optional<common::SigningKey> sign_key;
+  client::SessionOptions session_options;
+  try {
+    if (!o.sign_key.empty()) sign_key = common::load_signing_key(o.sign_key);
+    if (!o.verify_key.empty())
+      session_options.verifier = std::make_shared<const common::Verifier>(common::load_public_key(o.verify_key));
+  } catch (const common::KeyFileError& e) {
+    throw UsageError(e.what());
+  }
+  const auto packets = proto::packetize(stream, o.packet_size - (sign_key ? proto::kSignatureSize : 0));
+  server::Seal seal;
+  if (sign_key) seal = [&sign_key](std::span<std::uint8_t> d) { sign_key->seal(d); };
+  const server::Carousel carousel(packets, o.j, *rate, server::kIpv4UdpOverhead, seal);
   const auto& cycle = carousel.cycle();
   const std::size_t n = cycle.size();
 
   client::LossModel loss = o.burst > 0 ? client::LossModel::bursts(o.loss, o.burst, o.seed)
                                        : client::LossModel::independent(o.loss, o.seed);
-  client::Session session;
+  client::Session session(session_options);
   client::Rebuilder rebuilder;
   const std::size_t start = std::min(n - 1, static_cast<std::size_t>(std::floor(o.tune_in * static_cast<double>(n))));
   const std::uint64_t offered = std::uint64_t{o.cycles} * n;
@@ -143,6 +157,8 @@ int run(const Options& o) {
   j["packets_duplicate"] = k.packets_duplicate;
   j["packets_invalid"] = k.packets_invalid;
   j["packets_lost_estimate"] = k.packets_lost_estimate;
+  j["packets_unsigned"] = k.packets_unsigned;
+  j["packets_forged"] = k.packets_forged;
   if (engine) {
     const auto& s = engine->stats();
     j["mesh_vertices"] = engine->mesh().n_vertices();
@@ -232,6 +248,10 @@ int main(int argc, char** argv) {
         return common::is_log_level(level) ? std::string{} : "unknown log level: " + level;
       })
       ->type_name("LEVEL");
+  app.add_option("--sign-key", o.sign_key, "sign every datagram with this Ed25519 secret key (as meshcast-server)")
+      ->type_name("FILE");
+  app.add_option("--verify-key", o.verify_key, "accept only datagrams signed with this public key (as meshcast-client)")
+      ->type_name("FILE");
   app.set_config("--config", "", "read options from this file (TOML or INI)")->type_name("FILE");
   try {
     app.parse(argc, argv);

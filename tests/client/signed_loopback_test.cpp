@@ -319,5 +319,24 @@ TEST_F(SignedLoopbackTest, BadKeyFilesAreOneLineAndExitTwo) {
   EXPECT_EQ(std::count(client_log.begin(), client_log.end(), '\n'), 1) << client_log;
 }
 
+TEST_F(SignedLoopbackTest, SimulatorSignsAndVerifiesLikeTheDaemons) {
+  ASSERT_TRUE(fs::exists(kBin + "/meshcast-sim")) << "build the meshcast-sim target first";
+  common::save_key_pair(common::SigningKey::generate(), path("other.key"), path("other.pub"), false);
+  auto sim = [&](const std::string& name, const std::vector<std::string>& extra) {
+    std::vector<std::string> argv = {kBin + "/meshcast-sim", kModel, "--cycles", "2"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    Child child(argv, path(name + ".log"));
+    EXPECT_EQ(child.wait(60s), 0) << text_of(dir_ / (name + ".log"));
+    return nlohmann::json::parse(text_of(dir_ / (name + ".log")), nullptr, false);
+  };
+  const auto good = sim("good", {"--sign-key", path("server.key"), "--verify-key", path("server.pub")});
+  EXPECT_EQ(good["state"], "complete");
+  EXPECT_EQ(good["packets_forged"], 0);
+  const auto wrong = sim("wrong", {"--sign-key", path("other.key"), "--verify-key", path("server.pub")});
+  EXPECT_EQ(wrong["state"], "listening");
+  EXPECT_EQ(wrong["packets_forged"], wrong["packets_received"]);
+  EXPECT_GT(wrong["packets_received"].get<int>(), 0);
+}
+
 }  // namespace
 }  // namespace meshcast::client
