@@ -106,19 +106,18 @@ void print_verify_rate() {
   std::printf("\n");
 }
 
-// Pushes every datagram of `cycles` cycles through a fresh session; returns datagrams per second.
+// Pushes the cycle through fresh sessions for at least `seconds`; returns datagrams per second.
 double push_rate(const std::vector<std::vector<std::uint8_t>>& cycle, const client::SessionOptions& options,
-                 int rounds, std::uint64_t* accepted) {
-  double best = 0;
-  for (int r = 0; r < rounds; ++r) {
+                 double seconds, std::uint64_t* accepted) {
+  std::uint64_t pushed = 0;
+  const auto start = Clock::now();
+  do {
     client::Session session(options);
-    const auto start = Clock::now();
     for (const auto& d : cycle) session.push(d);
-    const double rate = static_cast<double>(cycle.size()) / seconds_since(start);
-    best = std::max(best, rate);
+    pushed += cycle.size();
     *accepted = session.counters().packets_accepted;
-  }
-  return best;
+  } while (seconds_since(start) < seconds);
+  return static_cast<double>(pushed) / seconds_since(start);
 }
 
 void print_stream_rate() {
@@ -136,11 +135,11 @@ void print_stream_rate() {
   client::SessionOptions verifying;
   verifying.verifier = std::make_shared<const common::Verifier>(key.public_key());
   std::uint64_t accepted_plain = 0, accepted_verifying = 0;
-  // Interleaved rounds, best of each, so both see the same machine load.
+  // Interleaved rounds of at least 0.5 s, best of each, so both see the same machine load.
   double rate_plain = 0, rate_verifying = 0;
   for (int round = 0; round < 3; ++round) {
-    rate_plain = std::max(rate_plain, push_rate(cycle, plain, 1, &accepted_plain));
-    rate_verifying = std::max(rate_verifying, push_rate(cycle, verifying, 1, &accepted_verifying));
+    rate_plain = std::max(rate_plain, push_rate(cycle, plain, 0.5, &accepted_plain));
+    rate_verifying = std::max(rate_verifying, push_rate(cycle, verifying, 0.5, &accepted_verifying));
   }
   auto mbit = [&](double datagrams) { return datagrams * bytes_per_datagram * 8 / 1e6; };
   std::printf("%-26s %12s %16s %10s\n", "", "datagrams/s", "Mbit/s (wire)", "accepted");
