@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace meshcast::geometry {
 
@@ -85,6 +86,19 @@ struct QuadGeometry {
   }
 };
 
+// cos(deg) of an announced threshold: the parameters rarely change, so each rule keeps the
+// last one it saw (per thread) and the hot path does no trigonometry.
+struct CosOfThreshold {
+  double deg = std::numeric_limits<double>::quiet_NaN(), value = 1;
+  double of(double d) {
+    if (d != deg) {
+      deg = d;
+      value = std::cos(d / kDeg);
+    }
+    return value;
+  }
+};
+
 // Threshold rule on a value where larger is worse.
 FlipDecision larger_is_worse(double now, double after, double threshold) {
   const bool bad_now = now > threshold, bad_after = after > threshold;
@@ -101,7 +115,8 @@ FlipDecision area_rule(const QuadGeometry& g, double min_ratio) {
 
 FlipDecision crease_rule_of(const QuadGeometry& g, double max_crease_deg) {
   // The angle grows as its cosine falls.
-  return larger_is_worse(-g.crease_cos(false), -g.crease_cos(true), -std::cos(max_crease_deg / kDeg));
+  thread_local CosOfThreshold threshold;
+  return larger_is_worse(-g.crease_cos(false), -g.crease_cos(true), -threshold.of(max_crease_deg));
 }
 
 FlipDecision variation_rule(const QuadGeometry& g, double max_variation_deg) {
@@ -112,7 +127,8 @@ FlipDecision variation_rule(const QuadGeometry& g, double max_variation_deg) {
 }
 
 FlipDecision min_angle_rule_of(const QuadGeometry& g, double max_crease_deg) {
-  const double flat = std::cos(max_crease_deg / kDeg);
+  thread_local CosOfThreshold threshold;
+  const double flat = threshold.of(max_crease_deg);
   if (!(g.crease_cos(false) > flat) || !(g.crease_cos(true) > flat)) return FlipDecision::keep;
   // A margin keeps co-circular quads from flipping back and forth.
   const QuadSides sides(g.q);

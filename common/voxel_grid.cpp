@@ -125,6 +125,15 @@ void VoxelGrid::for_each_voxel_of(const Point& a, const Point& b, const Point& c
     visit(index(l[0], l[1], l[2]));
     return;
   }
+  if ((l[0] == h[0]) + (l[1] == h[1]) + (l[2] == h[2]) == 2) {
+    // A column of voxels along one axis: the triangle is connected and spans the column's
+    // length while staying inside its cross-section, so it meets every voxel of it (exactly,
+    // no test needed). Most faces that straddle a voxel boundary cross just one.
+    for (int z = l[2]; z <= h[2]; ++z)
+      for (int y = l[1]; y <= h[1]; ++y)
+        for (int x = l[0]; x <= h[0]; ++x) visit(index(x, y, z));
+    return;
+  }
   // A hair of slack makes the test conservative; add and remove see the same answer.
   const double half_len = 0.5 * cell_ * (1 + 1e-9);
   const TriangleBoxTester tester(Point(half_len, half_len, half_len), a, b, c);
