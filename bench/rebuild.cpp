@@ -11,6 +11,7 @@
 
 #include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <string>
@@ -177,7 +178,9 @@ int main(int argc, char** argv) {
       const Received r = receive(s, loss, 17);
       const EngineRun engine = run_engine(s, r);
       const double floor_random = floor_rate(s, r, true), floor_seq = floor_rate(s, r, false);
-      const bool with_peer = c.mesh.n_vertices() < 200000 || std::getenv("MESHCAST_BENCH_PEER_BIG");
+      // The peer runs on every model, the 1M stream too (issue 4 asks for it at 0% and 50%);
+      // MESHCAST_BENCH_NO_PEER_BIG skips it there for a quick engine-only run.
+      const bool with_peer = c.mesh.n_vertices() < 200000 || !std::getenv("MESHCAST_BENCH_NO_PEER_BIG");
       PeerRun peer;
       geometry::SurfaceDistance dp{};
       if (with_peer) {
