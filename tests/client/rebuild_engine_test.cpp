@@ -182,6 +182,15 @@ TEST(RebuildEngineQuality, FandiskKeepsEveryFeatureEdge) {
 // 255 of 255 feature points split a feature edge (no fallback); the cut: 348 of 348. So neither
 // budget, rejection nor feature fallback explains it: the lossy set has fewer feature points and
 // finer-level points whose coarser neighbours never arrived.
+// Measured later the same day (error by face, 4 samples each): 66% of the lossy fandisk's squared
+// error sits in interior faces (not on or beside a feature), in big triangles over curved parts
+// whose points were lost; features are 17%. Other loss seeds (1-6) give ratios 2.4-8.0 with these
+// defaults, so seed 42 (2.23) is one of the kinder drop patterns. The figures move the other way
+// with every engine change tried: min-angle gate 10° passes (0.0132% vs 2 × 0.0068%) only by
+// worsening the cut (and lossless RMS 8× on fandisk, 18× on bunny00); making min-angle flips
+// never raise the normal variation, or letting it decide the gated-out flips, improves the lossy
+// rebuild 35-50% but the cut more (ratio 2.7-3.2) and costs lossless RMS 3-10×;
+// pushing the 2-ring after insertion, gating feature splits by distance: no effect.
 TEST(RebuildEngineQuality, DISABLED_HalfLossIsWithinTwiceTheLosslessCut) {
   for (const char* name : {"fandisk", "elephant"}) {
     const Model& m = model(name);
@@ -222,6 +231,13 @@ TEST(RebuildEngineQuality, RmsGrowsWithLoss) {
 // Measured 2026-12-13 (elephant, stream vs random order): rejected 0 vs 2, flip budget exhausted
 // 5 vs 14 insertions, feature fallbacks 2 vs 9 (of 111 feature points), edge splits 68 vs 102:
 // in random order more points land beside (not above) their nearest triangle.
+// Measured later the same day: over shuffle seeds 100-105 random/stream RMS is 2.22 on average
+// (worst 3.01), so seed 99 is typical. Half the error sits in 10 faces of one cluster (near
+// (-0.30, -0.27, -0.05)) whose vertices' normals are 60-141° from the input's: points put into
+// a face of the opposite sheet of a thin part, before its own sheet was refined. A min-angle gate
+// of 10-15° passes (1.13) only because stream order gets worse (0.024% -> 0.039%); the random
+// order's own RMS does not improve. Deferring points far from their nearest face (distance >
+// 0.15-0.5 of its longest edge) until later packets: worse in stream order (0.024% -> 0.050%).
 TEST(RebuildEngineQuality, DISABLED_RandomPermutationIsCloseToStreamOrder) {
   for (const char* name : {"fandisk", "elephant"}) {
     const Model& m = model(name);
