@@ -7,6 +7,7 @@
 // bunny00 0% engine/floor-seq was 1.25–1.54% before the grid pruning and 1.59–1.60% after).
 #include <CGAL/Advancing_front_surface_reconstruction.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <malloc.h>
 #include <time.h>
 
 #include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
@@ -37,21 +38,12 @@ double cpu_seconds() {
   return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
-// Resident memory (kB): current, and the peak since reset_peak().
-long status_kb(const char* key) {
-  std::ifstream in("/proc/self/status");
-  std::string k;
-  long v = 0;
-  while (in >> k) {
-    if (k == key) {
-      in >> v;
-      return v;
-    }
-    std::getline(in, k);
-  }
-  return 0;
+// Heap bytes in use (small chunks plus mmapped ones). Peak RSS growth read 0 here: the engine
+// reuses pages that earlier runs (decomposition, other models) freed but glibc kept resident.
+std::size_t heap_in_use() {
+  const struct mallinfo2 m = mallinfo2();
+  return m.uordblks + m.hblkhd;
 }
-void reset_peak() { std::ofstream("/proc/self/clear_refs") << "5"; }
 
 struct Received {
   std::vector<client::StreamPoint> points;  // stream vertices that arrived, in arrival order
@@ -83,8 +75,7 @@ EngineRun run_engine(const proto::Stream& s, const Received& r) {
   const proto::Quantizer q(s.box, s.quant_bits);
   Mesh base = geometry::to_mesh(s.base, q);
   const std::size_t per = proto::vertices_per_packet(1200, s.quant_bits);
-  reset_peak();
-  const long before = status_kb("VmRSS:");
+  const std::size_t before = heap_in_use();
   EngineRun run;
   const double t0 = cpu_seconds();
   client::RebuildEngine engine(std::move(base), s.box, s.flip, s.base.positions.size() + s.vertices.size());
@@ -93,7 +84,8 @@ EngineRun run_engine(const proto::Stream& s, const Received& r) {
   run.seconds = cpu_seconds() - t0;
   run.inserted = engine.stats().inserted;
   const double nv = static_cast<double>(engine.mesh().n_vertices());
-  run.bytes_per_vertex = 1024.0 * static_cast<double>(status_kb("VmHWM:") - before) / nv;
+  // The engine's heap at the end of the stream (it only grows): its mesh, grid and queues.
+  run.bytes_per_vertex = static_cast<double>(heap_in_use() - before) / nv;
   run.reported_bytes_per_vertex = static_cast<double>(engine.memory_bytes()) / nv;
   run.mesh = engine.mesh();
   return run;
@@ -196,7 +188,7 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
   }
-  std::printf("\ntargets: engine >= 1,000,000 insertions/s on the 1M stream; <= 300 B/vertex (peak RSS growth / final vertices);\n"
+  std::printf("\ntargets: engine >= 1,000,000 insertions/s on the 1M stream; <= 300 B/vertex (engine heap / final vertices);\n"
               "         engine/s >= 10x peer/s; at 50%% loss, H and RMS of the engine <= the peer's on the same points.\n"
               "floor: bare OpenMesh 1-to-3 splits of the base mesh (random / sequential face), no location, no flips.\n");
   return 0;
