@@ -151,7 +151,7 @@ Session::Outcome Session::handle_stranger(std::uint64_t id, const proto::Header&
     candidate_ = id;
     candidate_announce_ = std::move(announce);
     candidate_streak_ = 0;
-  candidate_announces_ = 0;
+    candidate_announces_ = 0;
   }
   if (candidate_ != id) return {Verdict::other_session};
   if (announce) ++candidate_announces_;

@@ -29,8 +29,9 @@ endif()
 
 add_subdirectory(fuzz)
 
-# The namespace demo network (issue 7): root only; exit 77 marks it skipped elsewhere.
-if(NOT MESHCAST_FUZZ AND NOT MESHCAST_SANITIZE)
+# The namespace demo network (issue 7): root only; exit 77 marks it skipped elsewhere. Like
+# everything here it runs in the sanitizer build too (issue 9: the whole suite under ASan).
+if(NOT MESHCAST_FUZZ)
   add_test(NAME netns_demo_network
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns/demo-network --check --out ${CMAKE_BINARY_DIR}/netns
                    --model ${MESHCAST_TEST_DATA}/fandisk.off)
@@ -41,7 +42,7 @@ endif()
 # Deployment (issue 8): cmake --install into a prefix of the build, the installed units,
 # sd_notify, and the docker files (compose config, lint, every command line with --check).
 # The client's final snapshot on SIGTERM is client_tests' SigtermLoopbackTest.
-if(NOT MESHCAST_FUZZ AND NOT MESHCAST_SANITIZE)
+if(NOT MESHCAST_FUZZ)
   set(deploy_check python3 ${CMAKE_CURRENT_SOURCE_DIR}/deploy/deploy_check.py --source ${PROJECT_SOURCE_DIR}
       --bin ${CMAKE_BINARY_DIR}/bin --data ${MESHCAST_TEST_DATA})
   add_test(NAME deploy_install COMMAND ${CMAKE_COMMAND} --install ${CMAKE_BINARY_DIR} --prefix ${CMAKE_BINARY_DIR}/deploy-prefix)

@@ -286,10 +286,12 @@ TEST_F(SignedLoopbackTest, ForgerCannotChangeAVerifyingClientsMesh) {
   EXPECT_EQ(reference_server->stop(), 0);
 }
 
+// The client gives up after 6 s: long enough for an ASan server on a busy machine to prepare
+// fandisk and send well over ten datagrams.
 TEST_F(SignedLoopbackTest, VerifyingClientTakesNothingFromAnUnsignedServer) {
   const std::string group = new_group();
   auto srv = server(group, {"--rate", "8M"}, "server");
-  auto cl = client(group, {"--timeout", "2s", "--verify-key", path("server.pub")}, "c");
+  auto cl = client(group, {"--timeout", "6s", "--verify-key", path("server.pub")}, "c");
   EXPECT_EQ(cl->wait(20s), 3) << text_of(dir_ / "c.log");  // timed out, never got anything
   const auto s = json_of(dir_ / "c.json");
   EXPECT_EQ(s["state"], "listening");

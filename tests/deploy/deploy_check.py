@@ -60,8 +60,9 @@ def check_units(args):
     print(f"units: {', '.join(units)} verify clean under {args.prefix}")
 
 
-def collect_notifications(argv, env, seconds, until):
-    """Runs argv with NOTIFY_SOCKET set; returns the messages it sent, then SIGTERMs it."""
+def collect_notifications(argv, env, seconds, until, linger=0.0):
+    """Runs argv with NOTIFY_SOCKET set until `until(messages)` holds (at most `seconds`),
+    listens `linger` seconds more, then SIGTERMs it; returns the messages it sent."""
     with tempfile.TemporaryDirectory(prefix="meshcast-notify-") as tmp:
         path = os.path.join(tmp, "notify.sock")
         sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
@@ -76,8 +77,13 @@ def collect_notifications(argv, env, seconds, until):
         messages = []
         deadline = time.monotonic() + seconds
         try:
-            while time.monotonic() < deadline and not until(messages):
+            settled = None
+            while time.monotonic() < deadline:
                 if proc.poll() is not None:
+                    break
+                if settled is None and until(messages):
+                    settled = time.monotonic()
+                if settled is not None and time.monotonic() >= settled + linger:
                     break
                 try:
                     messages += sock.recv(4096).decode().splitlines()
@@ -118,10 +124,9 @@ def check_notify(args):
         for name, argv in runs.items():
             for watchdog in (True, False):
                 env = {"WATCHDOG_USEC": "1000000"} if watchdog else {}
-                # Without a watchdog, wait past two status intervals to see that none is sent.
-                seconds = 10 if watchdog else 2.5
-                until = needed(True) if watchdog else (lambda m: False)
-                messages, code, log = collect_notifications(argv, env, seconds, until)
+                # Without a watchdog, listen two status intervals past READY and STATUS to see
+                # that none is sent. Generous deadlines: a sanitizer build prepares slowly.
+                messages, code, log = collect_notifications(argv, env, 30, needed(watchdog), 0 if watchdog else 2.5)
                 what = f"{name} ({'with' if watchdog else 'without'} WATCHDOG_USEC)"
                 if code != 0:
                     fail(f"{what} exited {code}:\n{log}")
