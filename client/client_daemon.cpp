@@ -507,6 +507,10 @@ int run_client(const ClientOptions& options) {
   common::ReceiverOptions receiver_options;
   receiver_options.interface = options.interface;
   receiver_options.rcvbuf = options.rcvbuf;
+  // Tune-in is the join: the kernel queues datagrams from then on, so every seconds_to_*
+  // counts from here, not from when the threads are ready to read them.
+  const auto start = Clock::now();
+  const double started_at = unix_now();
   auto socket = common::open_receiver(io, options.group, receiver_options);
   force_receive_buffer(socket, options.rcvbuf);
   WorkQueue queue(options.queue);
@@ -519,8 +523,6 @@ int run_client(const ClientOptions& options) {
   }
   Intake intake(session_options, queue);
   Receiver receiver(std::move(socket), [&intake](std::span<const std::uint8_t> d) { intake.on_datagram(d); });
-  const auto start = Clock::now();
-  const double started_at = unix_now();
   receiver.start();
   spdlog::info("joined {}{}; receive buffer {} bytes", options.group_text,
                options.interface.empty() ? std::string() : " on " + options.interface, receiver.receive_buffer());
