@@ -29,6 +29,7 @@
 #include "proto/stream_file.hpp"
 #include "server/carousel.hpp"
 #include "server/decompose/decomposer.hpp"
+#include "../tests/child_process.hpp"
 
 namespace {
 
@@ -40,28 +41,7 @@ constexpr std::uint64_t kRate = 100'000'000;
 constexpr const char* kGroup = "239.255.77.7";
 constexpr int kPort = 23777;
 
-pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-    }
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-int wait_exit(pid_t pid) {
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
+using meshcast::testing::ChildProcess;
 
 // Sum of the drops column of /proc/net/udp for sockets bound to our port.
 std::uint64_t proc_udp_drops() {
@@ -133,18 +113,16 @@ Result run_client(const std::string& bin, const fs::path& work, const std::strin
                                    "--rcvbuf", "64M", "--log-level", "warn"};
   argv.insert(argv.end(), extra.begin(), extra.end());
   const std::uint64_t before = proc_udp_drops();
-  const pid_t pid = spawn(argv, (work / (name + ".log")).string());
+  ChildProcess client(argv, (work / (name + ".log")).string());
   // /proc/net/udp while it runs: the kernel's own count for the socket, beside SO_RXQ_OVFL.
   std::uint64_t peak = before;
   for (;;) {
-    int st = 0;
-    const pid_t done = ::waitpid(pid, &st, WNOHANG);
+    const auto code = client.wait(20ms);
     peak = std::max(peak, proc_udp_drops());
-    if (done == pid) {
-      r.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    if (code) {
+      r.exit_code = *code;
       break;
     }
-    std::this_thread::sleep_for(20ms);
   }
   r.proc_drops = peak - before;
   std::ifstream in(status);
@@ -174,18 +152,17 @@ int main(int argc, char** argv) {
               stream.base.positions.size(), stream.vertices.size(), carousel.cycle().size(),
               static_cast<double>(carousel.wire_bytes_per_cycle()) / 1e6, cycle);
 
-  const pid_t server = spawn({bin + "/meshcast-server", "--model", (work / "armadillo-loop3.mcs").string(), "--group",
+  ChildProcess server({bin + "/meshcast-server", "--model", (work / "armadillo-loop3.mcs").string(), "--group",
                               std::string(kGroup) + ":" + std::to_string(kPort), "--interface", "127.0.0.1", "--rate",
                               "100M", "--j", "1", "--log-level", "warn"},
-                             (work / "server.log").string());
+                      (work / "server.log").string());
   std::this_thread::sleep_for(3s);  // the server loads the .mcs and starts sending
 
   std::vector<Result> results;
   // Baseline: everything but the engine (every vertex falls outside the region).
   results.push_back(run_client(bin, work, "baseline", {"--roi", "sphere:1e30,1e30,1e30,1"}, timeout_s));
   results.push_back(run_client(bin, work, "client", {}, timeout_s));
-  ::kill(server, SIGTERM);
-  wait_exit(server);
+  server.stop();
 
   std::printf("goal: time to complete (first packet to complete) <= 1.10 x cycle = %.3f s, 0 queue drops, 0 kernel drops\n",
               1.1 * cycle);

@@ -21,6 +21,7 @@
 #include "common/multicast.hpp"
 #include "common/surface_distance.hpp"
 #include "proto/datagram.hpp"
+#include "../child_process.hpp"
 
 namespace meshcast::client {
 namespace {
@@ -31,60 +32,7 @@ using namespace std::chrono_literals;
 const std::string kBin = MESHCAST_BIN_DIR;
 const std::string kData = MESHCAST_TEST_DATA;
 
-// A child process started with execv, stdout and stderr into `log`; killed on destruction.
-class Process {
- public:
-  Process(const std::vector<std::string>& argv, const std::string& log) {
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) {
-        ::dup2(fd, 1);
-        ::dup2(fd, 2);
-      }
-      std::vector<char*> args;
-      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      ::execv(args[0], args.data());
-      ::_exit(127);
-    }
-  }
-  Process(const Process&) = delete;
-  Process& operator=(const Process&) = delete;
-  ~Process() {
-    if (running()) {
-      ::kill(pid_, SIGKILL);
-      wait(5s);
-    }
-  }
-  bool running() const { return pid_ > 0 && !exit_code_; }
-  void signal(int number) const {
-    if (running()) ::kill(pid_, number);
-  }
-  // The exit code, or nullopt if it is still running after `timeout`.
-  std::optional<int> wait(std::chrono::milliseconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (!exit_code_) {
-      int status = 0;
-      const pid_t r = ::waitpid(pid_, &status, WNOHANG);
-      if (r == pid_) {
-        exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-        break;
-      }
-      if (std::chrono::steady_clock::now() >= deadline) break;
-      std::this_thread::sleep_for(20ms);
-    }
-    return exit_code_;
-  }
-  int stop() {
-    signal(SIGTERM);
-    return wait(20s).value_or(-1);
-  }
-
- private:
-  pid_t pid_ = -1;
-  std::optional<int> exit_code_;
-};
+using Process = testing::ChildProcess;
 
 nlohmann::json read_json(const fs::path& path) {
   std::ifstream in(path);

@@ -25,6 +25,7 @@
 #include "common/signing.hpp"
 #include "proto/announce.hpp"
 #include "proto/datagram.hpp"
+#include "../child_process.hpp"
 #include "proto/vertex_packet.hpp"
 #include "server/channel.hpp"
 #include "server/server_config.hpp"
@@ -38,55 +39,7 @@ using namespace std::chrono_literals;
 const std::string kBin = MESHCAST_BIN_DIR;
 const std::string kModel = std::string(MESHCAST_TEST_DATA) + "/fandisk.off";
 
-// A child process (execv), output into `log`; killed on destruction.
-class Child {
- public:
-  Child(const std::vector<std::string>& argv, const std::string& log) {
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) {
-        ::dup2(fd, 1);
-        ::dup2(fd, 2);
-      }
-      std::vector<char*> args;
-      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      ::execv(args[0], args.data());
-      ::_exit(127);
-    }
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  ~Child() {
-    if (!code_) {
-      ::kill(pid_, SIGKILL);
-      wait(5s);
-    }
-  }
-  std::optional<int> wait(std::chrono::milliseconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (!code_) {
-      int status = 0;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-        break;
-      }
-      if (std::chrono::steady_clock::now() >= deadline) break;
-      std::this_thread::sleep_for(20ms);
-    }
-    return code_;
-  }
-  bool done() { return wait(0ms).has_value(); }
-  int stop() {
-    if (!code_) ::kill(pid_, SIGTERM);
-    return wait(20s).value_or(-1);
-  }
-
- private:
-  pid_t pid_ = -1;
-  std::optional<int> code_;
-};
+using Child = testing::ChildProcess;
 
 std::string text_of(const fs::path& path) {
   std::ifstream in(path);
