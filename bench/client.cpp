@@ -153,9 +153,9 @@ int main(int argc, char** argv) {
               static_cast<double>(carousel.wire_bytes_per_cycle()) / 1e6, cycle);
 
   ChildProcess server({bin + "/meshcast-server", "--model", (work / "armadillo-loop3.mcs").string(), "--group",
-                              std::string(kGroup) + ":" + std::to_string(kPort), "--interface", "127.0.0.1", "--rate",
-                              "100M", "--j", "1", "--log-level", "warn"},
-                      (work / "server.log").string());
+                      std::string(kGroup) + ":" + std::to_string(kPort), "--interface", "127.0.0.1", "--rate",
+                      "100M", "--j", "1", "--log-level", "warn"},
+                     (work / "server.log").string());
   std::this_thread::sleep_for(3s);  // the server loads the .mcs and starts sending
 
   std::vector<Result> results;
