@@ -94,10 +94,10 @@ class SignedLoopbackTest : public ::testing::Test {
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
   // A group of our own (ports 5300-5399 on 239.255.93.x) so parallel suites never meet.
-  static std::string new_group() {
-    static int serial = 0;
-    const int n = (::getpid() + serial++) % 90;
-    return "239.255.93." + std::to_string(10 + n) + ":" + std::to_string(5300 + n);
+  // A group of its own for each use in this suite: ctest runs these tests side by side in
+  // separate processes, so groups derived from the pid could meet (they did: adjacent pids).
+  static std::string own_group(int slot) {
+    return "239.255.93." + std::to_string(10 + slot) + ":" + std::to_string(5300 + slot);
   }
 
   std::unique_ptr<Child> server(const std::string& group, const std::vector<std::string>& extra,
@@ -159,8 +159,8 @@ std::vector<std::vector<std::uint8_t>> forgeries(const server::Settings& setting
 }
 
 TEST_F(SignedLoopbackTest, ForgerCannotChangeAVerifyingClientsMesh) {
-  const std::string attacked = new_group();
-  const std::string clean = new_group();
+  const std::string attacked = own_group(0);
+  const std::string clean = own_group(1);
   const std::vector<std::string> params = {"--rate", "8M", "--j", "2", "--sign-key", path("server.key")};
   // The forger's copy of the broadcast, built before anything is on the air.
   server::Settings settings{{"model", kModel}, {"group", attacked}, {"interface", "127.0.0.1"},
@@ -242,7 +242,7 @@ TEST_F(SignedLoopbackTest, ForgerCannotChangeAVerifyingClientsMesh) {
 // The client gives up after 6 s: long enough for an ASan server on a busy machine to prepare
 // fandisk and send well over ten datagrams.
 TEST_F(SignedLoopbackTest, VerifyingClientTakesNothingFromAnUnsignedServer) {
-  const std::string group = new_group();
+  const std::string group = own_group(2);
   auto srv = server(group, {"--rate", "8M"}, "server");
   auto cl = client(group, {"--timeout", "6s", "--verify-key", path("server.pub")}, "c");
   EXPECT_EQ(cl->wait(20s), 3) << text_of(dir_ / "c.log");  // timed out, never got anything
@@ -258,7 +258,7 @@ TEST_F(SignedLoopbackTest, VerifyingClientTakesNothingFromAnUnsignedServer) {
 }
 
 TEST_F(SignedLoopbackTest, BadKeyFilesAreOneLineAndExitTwo) {
-  const std::string group = new_group();
+  const std::string group = own_group(3);
   {
     std::ofstream(path("short.pub")) << "meshcast-ed25519-public abcd\n";
   }
