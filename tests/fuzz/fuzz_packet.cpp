@@ -1,5 +1,6 @@
 // libFuzzer target: the datagram decoder. Any bytes in, a typed error or a packet out;
 // whatever decodes must survive its own re-encoding unchanged.
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <span>
@@ -40,7 +41,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::span<const std::uint8_t> bytes(data, size);
   if (auto f = unframe(bytes)) {
     decode_payload(f->header.type, f->payload);
-    check(frame(f->header, f->payload) == std::vector<std::uint8_t>(bytes.begin(), bytes.end()));
+    // frame() leaves a signed datagram's signature zero for the signer: compare what it covers.
+    const auto rebuilt = frame(f->header, f->payload);
+    check(rebuilt.size() == size);
+    if (f->is_signed()) {
+      check(std::equal(f->signed_bytes.begin(), f->signed_bytes.end(), rebuilt.begin()));
+    } else {
+      check(rebuilt == std::vector<std::uint8_t>(bytes.begin(), bytes.end()));
+    }
   }
   // The CRC stops almost every mutation at the frame; also feed the bytes straight to
   // the payload decoders, as a CRC-valid hostile packet would reach them.
