@@ -119,11 +119,12 @@ bool RecheckingDecimaterT<MeshT>::link_condition(const CollapseInfo& ci) {
 
 template <class MeshT>
 void RecheckingDecimaterT<MeshT>::heap_vertex(Heap& heap, VertexHandle v) {
+  // Priority first, topology later: the link condition costs more than the quadric, and only
+  // the candidates ahead of the first legal one need it. The stable sort keeps the legal ones
+  // in the order they had, so the choice is the same as testing all of them first.
   candidates_.clear();
   for (auto h : mesh_.voh_range(v)) {
-    CollapseInfo ci(mesh_, h);
-    if (!collapse_legal(ci)) continue;
-    const float prio = priority_module_ ? priority_module_->collapse_priority(ci) : 0.0f;
+    const float prio = priority_module_ ? priority_module_->collapse_priority(CollapseInfo(mesh_, h)) : 0.0f;
     if (prio >= 0.0f) candidates_.push_back({prio, h});
   }
   // Insertion sort: a handful of entries, stable, and no allocation (std::stable_sort allocates).
@@ -134,6 +135,7 @@ void RecheckingDecimaterT<MeshT>::heap_vertex(Heap& heap, VertexHandle v) {
   float best_prio = -1;
   for (const auto& [prio, h] : candidates_) {
     CollapseInfo ci(mesh_, h);
+    if (!collapse_legal(ci)) continue;
     const float full = this->collapse_priority(ci);  // every binary module, then the priority
     if (full >= 0.0f) {
       best = h;
