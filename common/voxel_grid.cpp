@@ -310,7 +310,9 @@ std::optional<FaceHit> VoxelGrid::nearest_face(const Mesh& mesh, const Point& p)
     }
     if (box_sq > best * (1 + 1e-9)) return;
     const auto cp = closest_point_on_triangle(p, a, b, c);
-    if (cp.squared_distance < best) {
+    // Equally near faces (p nearest to a shared edge or corner) go to the lower id, so the
+    // answer does not depend on the order of the voxel lists.
+    if (cp.squared_distance < best || (cp.squared_distance == best && f.idx() < hit.face.idx())) {
       best = cp.squared_distance;
       hit.face = f;
       hit.point = cp.point;
@@ -331,7 +333,8 @@ std::optional<FeatureEdgeHit> VoxelGrid::nearest_feature_edge(const Mesh& mesh, 
     for (int i = 0; i < 3; ++i, h = mesh.next_halfedge_handle(h)) {
       if (!mesh.status(mesh.edge_handle(h)).feature()) continue;
       const auto s = closest_point_on_segment(p, mesh.point(mesh.from_vertex_handle(h)), mesh.point(mesh.to_vertex_handle(h)));
-      if (s.squared_distance < best) {
+      // Ties (p nearest to a vertex that two feature edges share) go to the lower halfedge id.
+      if (s.squared_distance < best || (s.squared_distance == best && h.idx() < hit.halfedge.idx())) {
         best = s.squared_distance;
         hit.halfedge = h;
         hit.point = s.point;

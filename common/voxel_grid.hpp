@@ -57,7 +57,8 @@ class VoxelGrid {
   void add_all(const Mesh& mesh);
   void reserve(std::size_t faces);
 
-  // Nearest face to p, exactly; nullopt only if the grid is empty.
+  // Nearest face to p, exactly; nullopt only if the grid is empty. Exact ties go to the lower
+  // face id (to the lower halfedge id for feature edges): the answer never depends on list order.
   std::optional<FaceHit> nearest_face(const Mesh& mesh, const Point& p);
   // Nearest feature edge (status(e).feature()) to p; nullopt if no face has one.
   std::optional<FeatureEdgeHit> nearest_feature_edge(const Mesh& mesh, const Point& p);

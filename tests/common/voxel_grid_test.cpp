@@ -153,6 +153,37 @@ TEST(VoxelGrid, NearestFeatureEdgeMatchesBruteForce) {
   EXPECT_FALSE(none.nearest_feature_edge(plain, Point(0.5, 0.5, 0)));
 }
 
+// A point nearest to a vertex that two faces (and two feature edges) share is exactly as far
+// from each: the answer is the lower id, whatever order the faces entered the voxel lists in
+// (the rebuild engine batches its grid updates and relies on this).
+TEST(VoxelGrid, TiesGoToTheLowerIdInAnyListOrder) {
+  Mesh mesh;
+  const auto o = mesh.add_vertex(Point(0, 0, 0)), x = mesh.add_vertex(Point(1, 0, 0)),
+             y = mesh.add_vertex(Point(0, 1, 0)), w = mesh.add_vertex(Point(-1, 1, 0));
+  const auto f0 = mesh.add_face(o, x, y), f1 = mesh.add_face(o, y, w);
+  mesh.status(mesh.edge_handle(mesh.find_halfedge(o, x))).set_feature(true);
+  mesh.status(mesh.edge_handle(mesh.find_halfedge(o, w))).set_feature(true);
+  meshcast::proto::Box box;
+  box.min = {-1, -1, -1};
+  box.max = {1, 1, 1};
+  // In the vertex region of o for both faces and both feature edges.
+  const Point p(-0.2, -0.5, 1);
+  int lowest_feature = std::numeric_limits<int>::max();
+  for (auto h : mesh.halfedges())
+    if (mesh.status(mesh.edge_handle(h)).feature()) lowest_feature = std::min(lowest_feature, h.idx());
+  for (const bool reversed : {false, true}) {
+    VoxelGrid grid(box, 4.0);  // one voxel: a single list holds both faces
+    grid.add(mesh, reversed ? f1 : f0);
+    grid.add(mesh, reversed ? f0 : f1);
+    const auto face = grid.nearest_face(mesh, p);
+    ASSERT_TRUE(face);
+    EXPECT_EQ(face->face, f0) << "reversed " << reversed;
+    const auto edge = grid.nearest_feature_edge(mesh, p);
+    ASSERT_TRUE(edge);
+    EXPECT_EQ(edge->halfedge.idx(), lowest_feature) << "reversed " << reversed;
+  }
+}
+
 TEST(VoxelGrid, ResolutionRuleAndCap) {
   // h² = k · A / F: the surface of the unit cube (area 6) expecting 60000 faces.
   meshcast::proto::Box box;
