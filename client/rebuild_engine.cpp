@@ -80,6 +80,7 @@ RebuildEngine::RebuildEngine(Mesh base, const proto::Box& box, const proto::Flip
   for (int a = 0; a < 3; ++a) diag2 += (box.max[a] - box.min[a]) * (box.max[a] - box.min[a]);
   coincident_sq_ = std::isfinite(diag2) ? 1e-18 * diag2 : 0.0;
   queue_.reserve(4 * static_cast<std::size_t>(params_.flip_budget) + 16);
+  touched_.reserve(2 * static_cast<std::size_t>(params_.flip_budget) + 16);
 }
 
 void RebuildEngine::set_normal(Mesh::FaceHandle f) {
@@ -108,7 +109,11 @@ InsertResult RebuildEngine::insert(const Point& p, bool feature) {
   InsertResult r = InsertResult::rejected;
   if (mesh_.n_vertices() < vertex_cap_) r = feature && feature_edges_ > 0 ? insert_feature(p) : insert_normal(p);
   switch (r) {
-    case InsertResult::inserted: ++stats_.inserted; restore_normal_form(); break;
+    case InsertResult::inserted:
+      ++stats_.inserted;
+      restore_normal_form();
+      update_grid();
+      break;
     case InsertResult::coincident: ++stats_.coincident; break;
     default: ++stats_.rejected; break;
   }
@@ -193,7 +198,7 @@ bool RebuildEngine::try_face_split(Mesh::FaceHandle f, const Point& p) {
   if (!keeps_orientation(parent, a, b, p) || !keeps_orientation(parent, b, c, p) ||
       !keeps_orientation(parent, c, a, p))
     return false;
-  grid_.remove(mesh_, f);
+  touch(f, true);
   const auto vh = mesh_.add_vertex(p);
   mesh_.split(f, vh);
   attach_new_vertex(vh);
@@ -218,7 +223,7 @@ bool RebuildEngine::try_edge_split(Mesh::EdgeHandle e, const Point& p) {
   const bool feature = mesh_.status(e).feature();
   const auto va = mesh_.from_vertex_handle(h0), vb = mesh_.to_vertex_handle(h0);
   for (auto h : {h0, h1})
-    if (!mesh_.is_boundary(h)) grid_.remove(mesh_, mesh_.face_handle(h));
+    if (!mesh_.is_boundary(h)) touch(mesh_.face_handle(h), true);
   const auto vh = mesh_.add_vertex(p);
   mesh_.split_edge(e, vh);
   // Both halves inherit the tag; the new spokes never carry one.
@@ -234,13 +239,14 @@ bool RebuildEngine::try_edge_split(Mesh::EdgeHandle e, const Point& p) {
   return true;
 }
 
-// Faces around the new vertex go into the grid; the edges of its link go on the queue.
+// Faces around the new vertex get their normals (and go into the grid at the end of the
+// insertion); the edges of its link go on the queue.
 void RebuildEngine::attach_new_vertex(Mesh::VertexHandle v) {
   for (auto oh : mesh_.voh_range(v)) {
     const auto f = mesh_.face_handle(oh);
     if (!f.is_valid()) continue;
     set_normal(f);
-    grid_.add(mesh_, f);
+    touch(f, false);  // the split face itself is recorded already, as listed
     queue_.push_back(mesh_.edge_handle(mesh_.next_halfedge_handle(oh)));
   }
 }
@@ -275,17 +281,43 @@ void RebuildEngine::restore_normal_form() {
       break;
     }
     const auto f0 = mesh_.face_handle(h0), f1 = mesh_.face_handle(h1);
-    grid_.remove(mesh_, f0);
-    grid_.remove(mesh_, f1);
+    touch(f0, true);
+    touch(f1, true);
     mesh_.flip(e);
     set_normal(f0);
     set_normal(f1);
-    grid_.add(mesh_, f0);
-    grid_.add(mesh_, f1);
     ++flips;
     for (auto side : {h0n, h0p, h1n, h1p}) queue_.push_back(mesh_.edge_handle(side));
   }
   stats_.flips += flips;
+}
+
+// The first touch records the corners the grid lists f by; the face's status bit tagged2
+// marks it as recorded until update_grid. A face not yet recorded in this insertion is
+// listed with its current corners, unless the insertion just created it (listed = false).
+void RebuildEngine::touch(Mesh::FaceHandle f, bool listed) {
+  auto& status = mesh_.status(f);
+  if (status.tagged2()) return;
+  status.set_tagged2(true);
+  touched_.push_back({f, listed, geometry::face_corners(mesh_, f)});
+}
+
+// Each recorded face leaves the grid once, by the corners it was listed with, and enters
+// it once, by its final corners: the same lists as removing and adding on every change.
+void RebuildEngine::update_grid() {
+  for (auto& t : touched_) {
+    mesh_.status(t.face).set_tagged2(false);
+    if (!t.listed) continue;
+    if (geometry::face_corners(mesh_, t.face) == t.corners) {
+      t.face = Mesh::FaceHandle();  // flipped back to where it was: the grid is right already
+      continue;
+    }
+    grid_.remove(static_cast<std::uint32_t>(t.face.idx()), mesh_.point(t.corners[0]), mesh_.point(t.corners[1]),
+                 mesh_.point(t.corners[2]));
+  }
+  for (const auto& t : touched_)
+    if (t.face.is_valid()) grid_.add(mesh_, t.face);
+  touched_.clear();
 }
 
 std::size_t RebuildEngine::memory_bytes() const {
@@ -301,6 +333,7 @@ std::size_t RebuildEngine::memory_bytes() const {
   // The kernel's own connectivity arrays (handles), beside the properties.
   bytes += mesh_.n_vertices() * 4 + mesh_.n_halfedges() * 16 + mesh_.n_faces() * 4;
   bytes += grid_.memory_bytes() + queue_.capacity() * sizeof(Mesh::EdgeHandle) +
+           touched_.capacity() * sizeof(TouchedFace) +
            order_.capacity() * sizeof(order_[0]);
   return bytes;
 }

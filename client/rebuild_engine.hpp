@@ -3,6 +3,7 @@
 // the normal form by greedy FIFO edge flipping under the announced criterion. No I/O.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -83,6 +84,8 @@ class RebuildEngine {
   bool try_edge_split(geometry::Mesh::EdgeHandle e, const geometry::Point& p);
   void attach_new_vertex(geometry::Mesh::VertexHandle v);
   void restore_normal_form();
+  void touch(geometry::Mesh::FaceHandle f, bool listed);
+  void update_grid();
   void set_normal(geometry::Mesh::FaceHandle f);
   bool coincides(const geometry::Point& p, geometry::Mesh::VertexHandle v) const;
 
@@ -97,6 +100,15 @@ class RebuildEngine {
   std::size_t feature_edges_ = 0;
   // Reused on every insertion: nothing is allocated per point once they have grown.
   std::vector<geometry::Mesh::EdgeHandle> queue_;
+  // Faces the current insertion changed, with the corners the grid lists them by (`listed`;
+  // a new face is not listed yet). Nothing queries the grid while a split and its flips run,
+  // so it is brought up to date once per insertion (update_grid) instead of on every flip.
+  struct TouchedFace {
+    geometry::Mesh::FaceHandle face;
+    bool listed = false;
+    std::array<geometry::Mesh::VertexHandle, 3> corners;
+  };
+  std::vector<TouchedFace> touched_;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> order_;
 };
 
