@@ -17,11 +17,6 @@ double angle_deg(const Point& u, const Point& v) {
   return std::atan2(s, c) * kDeg;
 }
 
-Point unit(const Point& v) {
-  const double n = v.norm();
-  return n > 0 ? v / n : Point(0, 0, 0);
-}
-
 // Largest cosine of the three interior angles of the triangle whose unit side directions
 // are ab, bc, ca (in order around it): the smallest angle has the largest cosine.
 double max_corner_cos(const Point& ab, const Point& bc, const Point& ca) {
@@ -33,36 +28,75 @@ double max_corner_cos(const Point& ab, const Point& bc, const Point& ca) {
 // each triangle's sides on its own).
 struct QuadSides {
   Point ab, bc, ca, ad, db, dc;
-  explicit QuadSides(const FlipQuad& q)
-      : ab(unit(q.b - q.a)), bc(unit(q.c - q.b)), ca(unit(q.a - q.c)), ad(unit(q.d - q.a)), db(unit(q.b - q.d)),
-        dc(unit(q.c - q.d)) {}
   double now() const { return std::max(max_corner_cos(ab, bc, ca), max_corner_cos(-ab, ad, db)); }
   double flipped() const { return std::max(max_corner_cos(ad, dc, ca), max_corner_cos(db, bc, -dc)); }
 };
 
-// Everything the rules look at, computed once per quad. Angles are compared through their
-// cosines (monotonic on [0°, 180°]), so the hot path needs no trigonometry.
+// v / |v| from v and its precomputed |v|² (bit for bit unit(v): norm() is sqrt(sqrnorm())).
+Point unit_of(const Point& v, double sqrnorm) {
+  const double n = std::sqrt(sqrnorm);
+  return n > 0 ? v / n : Point(0, 0, 0);
+}
+
+// The area of the triangle with cross product of length a1 over that of the other (a2).
+double ratio_of_lengths(double a1, double a2) {
+  const double hi = std::max(a1, a2);
+  return hi > 0 ? std::min(a1, a2) / hi : 1.0;
+}
+
+// θ ≤ K · |u - v| for unit normals u, v with |u - v| ≤ 1 (θ ≤ 60°): 2 asin(c/2) / c is
+// increasing in c and π/3 at c = 1; K is π/3 rounded up.
+constexpr double kChordToAngle = 1.0473;
+
+// Everything the rules look at, computed once per quad: the six sides with their squared
+// lengths, the four cross products with their lengths. Each value is computed by the same
+// expression as before it was shared, so every rule sees the same bits. Angles are compared
+// through their cosines (monotonic on [0°, 180°]), so the hot path needs no trigonometry.
 struct QuadGeometry {
   const FlipQuad& q;
-  Point abc, bad, adc, dbc;      // cross products: current (a,b,c), (b,a,d); flipped (a,d,c), (d,b,c)
-  Point n_abc, n_bad, n_adc, n_dbc;  // their unit normals
+  Point ab, bc, ca, ad, db, dc;                // b - a, c - b, a - c, d - a, b - d, c - d
+  double ab2, bc2, ca2, ad2, db2, dc2;         // their squared lengths
+  Point abc, bad, adc, dbc;                    // cross products: current (a,b,c), (b,a,d); flipped (a,d,c), (d,b,c)
+  double abc_len, bad_len, adc_len, dbc_len;   // their lengths (twice the areas)
+  Point n_abc, n_bad, n_adc, n_dbc;            // their unit normals
 
   explicit QuadGeometry(const FlipQuad& quad)
       : q(quad),
+        ab(q.b - q.a),
+        bc(q.c - q.b),
+        ca(q.a - q.c),
+        ad(q.d - q.a),
+        db(q.b - q.d),
+        dc(q.c - q.d),
+        ab2(ab.sqrnorm()),
+        bc2(bc.sqrnorm()),
+        ca2(ca.sqrnorm()),
+        ad2(ad.sqrnorm()),
+        db2(db.sqrnorm()),
+        dc2(dc.sqrnorm()),
         abc((q.b - q.a) % (q.c - q.a)),
         bad((q.a - q.b) % (q.d - q.b)),
         adc((q.d - q.a) % (q.c - q.a)),
         dbc((q.b - q.d) % (q.c - q.d)),
-        n_abc(unit(abc)),
-        n_bad(unit(bad)),
-        n_adc(unit(adc)),
-        n_dbc(unit(dbc)) {}
+        abc_len(abc.norm()),
+        bad_len(bad.norm()),
+        adc_len(adc.norm()),
+        dbc_len(dbc.norm()),
+        n_abc(abc_len > 0 ? abc / abc_len : Point(0, 0, 0)),
+        n_bad(bad_len > 0 ? bad / bad_len : Point(0, 0, 0)),
+        n_adc(adc_len > 0 ? adc / adc_len : Point(0, 0, 0)),
+        n_dbc(dbc_len > 0 ? dbc / dbc_len : Point(0, 0, 0)) {}
 
+  QuadSides sides() const {
+    return {unit_of(ab, ab2), unit_of(bc, bc2), unit_of(ca, ca2), unit_of(ad, ad2), unit_of(db, db2), unit_of(dc, dc2)};
+  }
   double crease_cos(bool flipped) const { return flipped ? (n_adc | n_dbc) : (n_abc | n_bad); }
-  double ratio(bool flipped) const { return flipped ? area_ratio(adc, dbc) : area_ratio(abc, bad); }
+  double ratio(bool flipped) const {
+    return flipped ? ratio_of_lengths(adc_len, dbc_len) : ratio_of_lengths(abc_len, bad_len);
+  }
   double min_angle_cos(bool flipped) const {
-    const QuadSides sides(q);
-    return flipped ? sides.flipped() : sides.now();
+    const QuadSides s = sides();
+    return flipped ? s.flipped() : s.now();
   }
   // Sides c-a, b-c, a-d, d-b belong to these inner triangles before and after the flip.
   const Point& inner(int side, bool flipped) const {
@@ -77,6 +111,22 @@ struct QuadGeometry {
     for (int i = 0; i < 4; ++i)
       if (q.outer[i].sqrnorm() > 0) sum += (inner(i, flipped) - q.outer[i]).norm();
     return sum;
+  }
+  // True only if variation_deg(flipped) is at most `limit` (radians) for certain, from the
+  // chords without a square root: with every chord ≤ 1, Σθ ≤ K Σc ≤ K sqrt(n Σc²). The
+  // margin covers the rounding of acos near 0 (|Δθ| ≤ sqrt(2 ε) ≈ 3e-8 per side) and of the sums.
+  bool surely_within(bool flipped, double limit) const {
+    double sum2 = 0;
+    int n = 0;
+    for (int i = 0; i < 4; ++i) {
+      if (!(q.outer[i].sqrnorm() > 0)) continue;
+      const double c2 = (inner(i, flipped) - q.outer[i]).sqrnorm();
+      if (!(c2 <= 1)) return false;
+      sum2 += c2;
+      ++n;
+    }
+    const double room = limit * (1 - 1e-6) - 1e-6;
+    return room > 0 && n * sum2 * (kChordToAngle * kChordToAngle) <= room * room;
   }
   double variation_deg(bool flipped) const {
     double sum = 0;
@@ -122,6 +172,8 @@ FlipDecision crease_rule_of(const QuadGeometry& g, double max_crease_deg) {
 FlipDecision variation_rule(const QuadGeometry& g, double max_variation_deg) {
   const double limit = max_variation_deg / kDeg;
   // Both configurations surely below the threshold: the common, smooth case needs no acos.
+  // The square-root-free bound first: where it holds, the tests below would decide the same.
+  if (g.surely_within(false, limit) && g.surely_within(true, limit)) return FlipDecision::undecided;
   if (kPi / 2 * g.chord_sum(false) <= limit && kPi / 2 * g.chord_sum(true) <= limit) return FlipDecision::undecided;
   return larger_is_worse(g.variation_deg(false), g.variation_deg(true), max_variation_deg);
 }
@@ -131,32 +183,27 @@ FlipDecision min_angle_rule_of(const QuadGeometry& g, double max_crease_deg) {
   const double flat = threshold.of(max_crease_deg);
   if (!(g.crease_cos(false) > flat) || !(g.crease_cos(true) > flat)) return FlipDecision::keep;
   // A margin keeps co-circular quads from flipping back and forth.
-  const QuadSides sides(g.q);
+  const QuadSides sides = g.sides();
   return sides.flipped() < sides.now() - 1e-12 ? FlipDecision::flip : FlipDecision::keep;
 }
 
 bool valid(const QuadGeometry& g) {
   const Point mean = g.abc + g.bad;
-  const double scale = (g.abc.norm() + g.bad.norm()) * mean.norm();
+  const double scale = (g.abc_len + g.bad_len) * mean.norm();
   // Each new triangle must keep a positive share of the quad's projected area: this rules
   // out fold-overs (non-convex quads) and zero-area triangles at once.
   constexpr double kMinShare = 1e-8;
   if (!((g.adc | mean) > kMinShare * scale) || !((g.dbc | mean) > kMinShare * scale)) return false;
   // And a genuine area of its own, against its longest side (a sliver of zero height is not a triangle).
-  auto solid = [](const Point& cross, const Point& u, const Point& v, const Point& w) {
-    const double longest = std::max({(v - u).sqrnorm(), (w - v).sqrnorm(), (u - w).sqrnorm()});
-    return cross.norm() > 1e-10 * longest;
-  };
-  return solid(g.adc, g.q.a, g.q.d, g.q.c) && solid(g.dbc, g.q.d, g.q.b, g.q.c);
+  // Sides of (a, d, c): d - a, c - d, a - c; of (d, b, c): b - d, c - b, d - c (squared
+  // lengths of a side and of its negation are the same bits).
+  auto solid = [](double cross_len, double s0, double s1, double s2) { return cross_len > 1e-10 * std::max({s0, s1, s2}); };
+  return solid(g.adc_len, g.ad2, g.dc2, g.ca2) && solid(g.dbc_len, g.db2, g.bc2, g.dc2);
 }
 
 }  // namespace
 
-double area_ratio(const Point& cross1, const Point& cross2) {
-  const double a1 = cross1.norm(), a2 = cross2.norm();
-  const double hi = std::max(a1, a2);
-  return hi > 0 ? std::min(a1, a2) / hi : 1.0;
-}
+double area_ratio(const Point& cross1, const Point& cross2) { return ratio_of_lengths(cross1.norm(), cross2.norm()); }
 
 double crease_angle_deg(const Point& n1, const Point& n2) { return angle_deg(n1, n2); }
 

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "common/flip_criterion.hpp"
 
@@ -99,6 +100,35 @@ TEST(FlipCriterion, NormalVariationCountsOuterNeighboursButNotFeatures) {
   EXPECT_EQ(crease_rule(ripple, 45), FlipDecision::undecided);
   EXPECT_GT(normal_variation_deg(ripple, false), normal_variation_deg(ripple, true));
   EXPECT_EQ(normal_variation_rule(ripple, 30), FlipDecision::flip);
+}
+
+// The rule's shortcuts (chord bounds that skip acos) decide exactly as the plain rule on the
+// exact sums would, also for quads whose variation lies near the threshold.
+TEST(FlipCriterion, NormalVariationShortcutsMatchTheExactRule) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> jitter(0, 1);
+  auto reference = [](const FlipQuad& q, double limit) {
+    const double now = normal_variation_deg(q, false), after = normal_variation_deg(q, true);
+    const bool bad_now = now > limit, bad_after = after > limit;
+    if (bad_now != bad_after) return bad_now ? FlipDecision::flip : FlipDecision::keep;
+    if (bad_now) return after < now ? FlipDecision::flip : FlipDecision::keep;
+    return FlipDecision::undecided;
+  };
+  int near = 0;
+  for (int i = 0; i < 20000; ++i) {
+    auto q = quad(Point(-1, 0, 0), Point(1, 0, 0), Point(0.3 * jitter(rng), 1, 0.2 * jitter(rng)),
+                  Point(0.3 * jitter(rng), -1, 0.2 * jitter(rng)));
+    const double spread = 0.05 + 0.5 * std::abs(jitter(rng));
+    for (auto& n : q.outer) n = (Point(0, 0, 1) + spread * Point(jitter(rng), jitter(rng), jitter(rng))).normalized();
+    if (i % 5 == 0) q.outer[i / 5 % 4] = Point(0, 0, 0);  // a feature or boundary side
+    // Thresholds at and around this quad's own variation, and the default.
+    const double v = normal_variation_deg(q, i % 2 == 0);
+    for (double limit : {90.0, v, v * (1 + 1e-7), v * (1 - 1e-7), v * 1.5, v * 0.7}) {
+      ASSERT_EQ(normal_variation_rule(q, limit), reference(q, limit)) << i << " " << limit;
+      near += std::abs(limit - v) < 1e-5 * v;
+    }
+  }
+  EXPECT_GT(near, 0);
 }
 
 TEST(FlipCriterion, RulesApplyInOrder) {
