@@ -273,9 +273,8 @@ void RebuildEngine::restore_normal_form() {
     // Sides c-a, b-c, a-d, d-b.
     q.outer = {outer(h0p), outer(h0n), outer(h1n), outer(h1p)};
     // The topological test (no duplicate edge c-d) walks a vertex ring: do it last.
-    if (mesh_.to_vertex_handle(h0n) == mesh_.to_vertex_handle(h1n) || !geometry::flip_criterion(q, params_) ||
-        !mesh_.is_flip_ok(e))
-      continue;
+    const auto c = mesh_.to_vertex_handle(h0n), d = mesh_.to_vertex_handle(h1n);
+    if (c == d || !geometry::flip_criterion(q, params_) || adjacent(c, d)) continue;
     if (flips >= params_.flip_budget) {
       ++stats_.budget_exhausted;
       break;
@@ -290,6 +289,19 @@ void RebuildEngine::restore_normal_form() {
     for (auto side : {h0n, h0p, h1n, h1p}) queue_.push_back(mesh_.edge_handle(side));
   }
   stats_.flips += flips;
+}
+
+// OpenMesh's is_flip_ok minus what the caller has checked (not boundary, c != d): whether
+// c-d is an edge already. Its vertex circulator checks every handle it passes; this walk
+// around c's outgoing halfedges is the same test at a fraction of the cost.
+bool RebuildEngine::adjacent(Mesh::VertexHandle c, Mesh::VertexHandle d) const {
+  const auto start = mesh_.halfedge_handle(c);
+  auto h = start;
+  do {
+    if (mesh_.to_vertex_handle(h) == d) return true;
+    h = mesh_.next_halfedge_handle(mesh_.opposite_halfedge_handle(h));
+  } while (h != start);
+  return false;
 }
 
 // The first touch records the corners the grid lists f by; the face's status bit tagged2

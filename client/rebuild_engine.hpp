@@ -84,6 +84,7 @@ class RebuildEngine {
   bool try_edge_split(geometry::Mesh::EdgeHandle e, const geometry::Point& p);
   void attach_new_vertex(geometry::Mesh::VertexHandle v);
   void restore_normal_form();
+  bool adjacent(geometry::Mesh::VertexHandle c, geometry::Mesh::VertexHandle d) const;
   void touch(geometry::Mesh::FaceHandle f, bool listed);
   void update_grid();
   void set_normal(geometry::Mesh::FaceHandle f);
