@@ -134,8 +134,49 @@ void VoxelGrid::for_each_voxel_of(const Point& a, const Point& b, const Point& c
         for (int x = l[0]; x <= h[0]; ++x) visit(index(x, y, z));
     return;
   }
-  // A hair of slack makes the test conservative; add and remove see the same answer.
+  // A hair of slack makes the tests conservative; add and remove see the same answer.
   const double half_len = 0.5 * cell_ * (1 + 1e-9);
+  if ((l[0] == h[0]) + (l[1] == h[1]) + (l[2] == h[2]) == 1) {
+    // One layer of voxels along axis w: each voxel holds the triangle's whole w-extent, so the
+    // triangle meets it exactly where its projection onto the other two axes (u, v) meets the
+    // voxel's square. A 2D separating-axis test: the square's axes pass (the voxel is in the
+    // cell range), which leaves the three edge normals of the projected triangle.
+    const int w = l[0] == h[0] ? 0 : (l[1] == h[1] ? 1 : 2), u = (w + 1) % 3, v = (w + 2) % 3;
+    const double bu = b[u] - a[u], bv = b[v] - a[v], cu = c[u] - a[u], cv = c[v] - a[v];
+    const double edge[3][2] = {{bu, bv}, {cu - bu, cv - bv}, {-cu, -cv}};
+    struct Axis {
+      double nu, nv, lo, hi, radius;
+    } axes[3];
+    int count = 0;
+    for (const auto& e : edge) {
+      const double nu = -e[1], nv = e[0];
+      if (nu == 0 && nv == 0) continue;  // a zero edge: no axis (a projected point or segment has its others)
+      // Projections of the corners relative to a: 0, (b - a)·n, (c - a)·n.
+      const double pb = nu * bu + nv * bv, pc = nu * cu + nv * cv;
+      axes[count++] = {nu, nv, std::min({0.0, pb, pc}), std::max({0.0, pb, pc}), half_len * (std::abs(nu) + std::abs(nv))};
+    }
+    bool any = false;
+    int cell[3];
+    for (cell[2] = l[2]; cell[2] <= h[2]; ++cell[2])
+      for (cell[1] = l[1]; cell[1] <= h[1]; ++cell[1])
+        for (cell[0] = l[0]; cell[0] <= h[0]; ++cell[0]) {
+          const double ru = origin_[u] + (cell[u] + 0.5) * cell_ - a[u], rv = origin_[v] + (cell[v] + 0.5) * cell_ - a[v];
+          bool overlaps = true;
+          for (int i = 0; i < count && overlaps; ++i) {
+            const double center = axes[i].nu * ru + axes[i].nv * rv;
+            overlaps = !(axes[i].lo - center > axes[i].radius || center - axes[i].hi > axes[i].radius);
+          }
+          if (overlaps) {
+            visit(index(cell[0], cell[1], cell[2]));
+            any = true;
+          }
+        }
+    if (!any) {
+      const auto m = cell_of((a + b + c) / 3.0);
+      visit(index(m[0], m[1], m[2]));
+    }
+    return;
+  }
   const TriangleBoxTester tester(Point(half_len, half_len, half_len), a, b, c);
   bool any = false;
   for (int z = l[2]; z <= h[2]; ++z)

@@ -100,6 +100,50 @@ TEST(VoxelGrid, EveryFaceIsListedWhereItLies) {
   EXPECT_GT(grid.entries(), mesh.n_faces());
 }
 
+// Each voxel path of add (one voxel, one column, one layer by the 2D test, the 3D test) lists a
+// triangle in every voxel it meets and in none it clearly misses, for general, axis-aligned and
+// degenerate triangles of every size.
+TEST(VoxelGrid, TriangleIsListedExactlyWhereItMeetsAVoxel) {
+  meshcast::proto::Box box;
+  box.max = {1, 1, 1};
+  const double cell = 0.1;
+  const double pad = std::sqrt(3.0) * 1e-6;  // as VoxelGrid pads the box
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(0.05, 0.95);
+  std::normal_distribution<double> n(0, 1);
+  int inside = 0, outside = 0;
+  for (int t = 0; t < 400; ++t) {
+    const double size = std::pow(10.0, -2 + 2 * (t % 10) / 10.0);  // 0.01 .. 0.6
+    const Point a(u(rng), u(rng), u(rng));
+    Point b = a + size * Point(n(rng), n(rng), n(rng)), c = a + size * Point(n(rng), n(rng), n(rng));
+    if (t % 4 == 1) b[2] = c[2] = a[2];                  // flat in z: spans x and y only
+    if (t % 4 == 2) b[0] = c[0] = a[0];                  // flat in x
+    if (t % 8 == 3) c = a + 0.37 * (b - a);              // collinear
+    for (Point* p : {&b, &c})
+      for (int i = 0; i < 3; ++i) (*p)[i] = std::clamp((*p)[i], 0.0, 1.0);
+    VoxelGrid grid(box, cell);
+    grid.add(0, a, b, c);
+    const auto dims = grid.dims();
+    for (int z = 0; z < dims[2]; ++z)
+      for (int y = 0; y < dims[1]; ++y)
+        for (int x = 0; x < dims[0]; ++x) {
+          const Point center(-pad + (x + 0.5) * cell, -pad + (y + 0.5) * cell, -pad + (z + 0.5) * cell);
+          const bool listed = !grid.faces_at(center).empty();
+          if (meshcast::geometry::triangle_box_overlap(center, Point(1, 1, 1) * (0.5 * cell * (1 - 1e-6)), a, b, c)) {
+            ASSERT_TRUE(listed) << t << " voxel " << x << " " << y << " " << z;
+            ++inside;
+          } else if (!meshcast::geometry::triangle_box_overlap(center, Point(1, 1, 1) * (0.5 * cell * (1 + 1e-6)), a, b, c)) {
+            ASSERT_FALSE(listed) << t << " voxel " << x << " " << y << " " << z;
+            ++outside;
+          }
+        }
+    grid.remove(0, a, b, c);
+    ASSERT_EQ(grid.entries(), 0u);
+  }
+  EXPECT_GT(inside, 400);
+  EXPECT_GT(outside, 400);
+}
+
 TEST(VoxelGrid, AddAndRemoveKeepTheQueryExact) {
   const Mesh mesh = height_field(25);
   VoxelGrid grid(unit_box(), 0.04);
