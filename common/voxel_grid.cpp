@@ -50,10 +50,12 @@ double cap_cell(const proto::Box& box, double h, double cap) {
 }  // namespace
 
 std::array<Mesh::VertexHandle, 3> face_corners(const Mesh& mesh, Mesh::FaceHandle f) {
+  // In a triangle to(next(next(h0))) = from(h0) = to(opposite(h0)); the opposite halfedge
+  // sits beside h0 in the kernel's edge array, so the loads are one level less deep (the
+  // nearest-face query does this for every candidate, mostly missing the cache).
   const auto h0 = mesh.halfedge_handle(f);
-  const auto h1 = mesh.next_halfedge_handle(h0);
-  const auto h2 = mesh.next_halfedge_handle(h1);
-  return {mesh.to_vertex_handle(h0), mesh.to_vertex_handle(h1), mesh.to_vertex_handle(h2)};
+  return {mesh.to_vertex_handle(h0), mesh.to_vertex_handle(mesh.next_halfedge_handle(h0)),
+          mesh.to_vertex_handle(mesh.opposite_halfedge_handle(h0))};
 }
 
 double VoxelGrid::cell_size_for(const proto::Box& raw_box, double surface_area, std::size_t expected_faces) {
