@@ -147,13 +147,16 @@ Mesh loop_subdivided(const std::string& path, int levels) {
 
 int main(int argc, char** argv) {
   const std::string data = argc > 1 ? argv[1] : std::string(MESHCAST_TEST_DATA);
-  const bool big = !(argc > 2 && std::string(argv[2]) == "--small");
+  // --small: the two real models only; --big: the 1M stream only.
+  const std::string only = argc > 2 ? argv[2] : "";
+  const bool big = only != "--small", small = only != "--big";
   struct Case {
     std::string name;
     Mesh mesh;
   };
   std::vector<Case> cases;
-  for (const char* name : {"elephant", "bunny00"}) cases.push_back({name, geometry::read_mesh(data + "/" + name + ".off").mesh});
+  if (small)
+    for (const char* name : {"elephant", "bunny00"}) cases.push_back({name, geometry::read_mesh(data + "/" + name + ".off").mesh});
   if (big) cases.push_back({"fandisk-loop4", loop_subdivided(data + "/fandisk.off", 4)});
 
   std::printf("%-14s %5s %9s %11s %11s %11s %9s %9s %11s %9s %9s %9s %9s\n", "model", "loss", "points", "engine/s",
@@ -168,8 +171,17 @@ int main(int argc, char** argv) {
     const auto& s = dec.stream;
     for (double loss : {0.0, 0.5}) {
       const Received r = receive(s, loss, 17);
+      double mark = cpu_seconds();
+      // Each phase's CPU time on stderr, so a slow row shows where its time went.
+      auto phase = [&](const char* what) {
+        const double now = cpu_seconds();
+        std::fprintf(stderr, "  %s %.0f%%: %s %.1f s\n", c.name.c_str(), 100 * loss, what, now - mark);
+        mark = now;
+      };
       const EngineRun engine = run_engine(s, r);
+      phase("engine");
       const double floor_random = floor_rate(s, r, true), floor_seq = floor_rate(s, r, false);
+      phase("floors");
       // The peer runs on every model, the 1M stream too (issue 4 asks for it at 0% and 50%);
       // MESHCAST_BENCH_NO_PEER_BIG skips it there for a quick engine-only run.
       const bool with_peer = c.mesh.n_vertices() < 200000 || !std::getenv("MESHCAST_BENCH_NO_PEER_BIG");
@@ -177,9 +189,12 @@ int main(int argc, char** argv) {
       geometry::SurfaceDistance dp{};
       if (with_peer) {
         peer = run_peer(s, r);
+        phase("peer (reconstruction and mesh)");
         dp = geometry::surface_distance(peer.mesh, c.mesh);
+        phase("peer's surface distance");
       }
       const auto de = geometry::surface_distance(engine.mesh, c.mesh);
+      phase("engine's surface distance");
       const double n = static_cast<double>(r.points.size());
       std::printf("%-14s %4.0f%% %9zu %11.0f %11.0f %11.0f %9.0f %9.0f %11.0f %8.3f%% %8.3f%% %8.4f%% %8.4f%%\n",
                   c.name.c_str(), 100 * loss, r.points.size(), engine.inserted / engine.seconds, floor_random, floor_seq,

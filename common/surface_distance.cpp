@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <vector>
 
 #include "common/voxel_grid.hpp"
 
@@ -34,43 +36,129 @@ double area_of(const Mesh& mesh) {
   return area;
 }
 
+// Grids over the same box with cell edges h, 2h, 4h, ... (h that of the fine grid, sized for
+// kFiner × the face count), each built on first use. A nearest-face query is exact on any of
+// them; only its cost differs: on a grid of edge c a query whose answer lies at distance D
+// scans about (2D/c + 1)³ voxels, and each voxel lists about (c/h)² × 2.5 faces. So a query
+// with a known upper bound on D goes to the finest grid whose cell is at least D / kReach.
+class GridLevels {
+ public:
+  // The fine grid is sized for 8× the face count: voxels of ~2.5 face areas instead of 20,
+  // so a query near the surface tests a few faces instead of dozens.
+  static constexpr std::size_t kFiner = 8;
+  static constexpr double kReach = 4;  // at most ~(2·4 + 1)³ = 729 voxels per query
+  static constexpr int kMaxLevels = 12;
+
+  GridLevels(const proto::Box& box, const Mesh& mesh) : box_(box), mesh_(mesh) {
+    grids_.emplace_back(box, area_of(mesh), kFiner * mesh.n_faces());
+    grids_[0].add_all(mesh);
+    const auto dims = grids_[0].dims();
+    const int widest = std::max({dims[0], dims[1], dims[2]});
+    // Coarser levels only while they still split the box (down to a few voxels across).
+    for (int cells = widest; cells > 4 && levels_ < kMaxLevels; cells /= 2) ++levels_;
+  }
+
+  // Exact nearest face to p; `bound` is an upper bound on its distance (infinity if unknown).
+  std::optional<FaceHit> nearest(const Point& p, double bound) {
+    int level = 0;
+    while (level + 1 < levels_ && bound > kReach * cell(level)) ++level;
+    return grid(level).nearest_face(mesh_, p);
+  }
+
+ private:
+  double cell(int level) const { return std::ldexp(grids_[0].cell_size(), level); }
+  VoxelGrid& grid(int level) {
+    while (static_cast<int>(grids_.size()) <= level) {
+      grids_.emplace_back(box_, cell(static_cast<int>(grids_.size())));
+      grids_.back().add_all(mesh_);
+    }
+    return grids_[level];
+  }
+
+  proto::Box box_;
+  const Mesh& mesh_;
+  std::vector<VoxelGrid> grids_;
+  int levels_ = 1;
+};
+
 struct OneSided {
   double max = 0, rms = 0;
   std::size_t samples = 0;
 };
 
-// Samples `from`, measures against the grid over `to`.
-OneSided one_sided(const Mesh& from, const Mesh& to, VoxelGrid& grid, std::size_t target) {
+// Samples `from`, measures against `to` (through `grids`, built over `to`). The distance at a
+// point bounds the distance at a point q nearby (1-Lipschitz: d(q) <= d(p) + |q - p|); the
+// bound, from the face's corners and the previous sample, picks the grid level for q.
+OneSided one_sided(const Mesh& from, const Mesh& to, GridLevels& grids, std::size_t target) {
   OneSided out;
   const double total_area = area_of(from);
   if (to.n_faces() == 0) {
     out.max = out.rms = std::numeric_limits<double>::infinity();
     return out;
   }
+  constexpr double kUnknown = std::numeric_limits<double>::infinity();
   double sum_sq = 0, weight = 0;
-  auto measure = [&](const Point& p, double w) {
-    if (!finite(p)) return;
-    const auto hit = grid.nearest_face(to, p);
-    if (!hit) return;
+  Point last_point(0, 0, 0);
+  double last = kUnknown;  // distance at last_point
+  // Returns the distance at p (kUnknown if p is skipped).
+  auto measure = [&](const Point& p, double w, double bound) {
+    if (!finite(p)) return kUnknown;
+    if (last < kUnknown) bound = std::min(bound, last + (p - last_point).norm());
+    const auto hit = grids.nearest(p, bound);
+    if (!hit) return kUnknown;
     out.max = std::max(out.max, hit->squared_distance);
     sum_sq += w * hit->squared_distance;
     weight += w;
     ++out.samples;
+    last_point = p;
+    last = std::sqrt(hit->squared_distance);
+    return last;
   };
-  for (auto v : from.vertices()) measure(from.point(v), 0.0);
+  std::vector<double> at_vertex(from.n_vertices(), kUnknown);
+  for (auto v : from.vertices()) {
+    const Point& p = from.point(v);
+    double bound = kUnknown;
+    for (auto n : from.vv_range(v))
+      if (at_vertex[n.idx()] < kUnknown) bound = std::min(bound, at_vertex[n.idx()] + (p - from.point(n)).norm());
+    at_vertex[v.idx()] = measure(p, 0.0, bound);
+  }
+  // Sampling budget: when there are more faces than the target, a face whose share of the
+  // samples is e < 1 is sampled (once, at its centroid, weighted area / e) only when the running
+  // sum of those shares crosses an integer: a deterministic, area-weighted subset.
+  const bool budget = from.n_faces() > target;
+  double share_sum = 0;
   if (total_area > 0) {
     for (auto f : from.faces()) {
       const auto c = face_corners(from, f);
       const Point &a = from.point(c[0]), &b = from.point(c[1]), &d = from.point(c[2]);
       const double area = 0.5 * ((b - a) % (d - a)).norm();
       if (!(area > 0) || !std::isfinite(area)) continue;
-      const int k = std::max(1, static_cast<int>(std::ceil(std::sqrt(area / total_area * static_cast<double>(target)))));
+      auto bound = [&](const Point& p) {
+        double best = kUnknown;
+        for (int i = 0; i < 3; ++i)
+          if (at_vertex[c[i].idx()] < kUnknown) best = std::min(best, at_vertex[c[i].idx()] + (p - from.point(c[i])).norm());
+        return best;
+      };
+      const double share = area / total_area * static_cast<double>(target);
+      if (budget && share < 1) {
+        share_sum += share;
+        if (share_sum < 1) continue;
+        share_sum -= 1;
+        const Point centroid = (a + b + d) / 3.0;
+        measure(centroid, area / share, bound(centroid));
+        continue;
+      }
+      const int k = std::max(1, static_cast<int>(std::ceil(std::sqrt(share))));
       const double w = area / (static_cast<double>(k) * k);
       const Point u = (b - a) / k, v = (d - a) / k;
       for (int i = 0; i < k; ++i)
         for (int j = 0; i + j < k; ++j) {
-          measure(a + u * (i + 1.0 / 3) + v * (j + 1.0 / 3), w);                     // upright sub-triangle
-          if (i + j < k - 1) measure(a + u * (i + 2.0 / 3) + v * (j + 2.0 / 3), w);  // inverted one
+          const Point up = a + u * (i + 1.0 / 3) + v * (j + 1.0 / 3);  // upright sub-triangle
+          measure(up, w, bound(up));
+          if (i + j < k - 1) {
+            const Point down = a + u * (i + 2.0 / 3) + v * (j + 2.0 / 3);  // inverted one
+            measure(down, w, bound(down));
+          }
         }
     }
   }
@@ -97,14 +185,10 @@ SurfaceDistance surface_distance(const Mesh& mesh, const Mesh& reference, std::s
   bool any = false;
   grow(box, mesh, any);
   grow(box, reference, any);
-  // Both grids span both meshes, so every sample lies inside the grid it queries. The grids
-  // are sized for 8× the face count: voxels of ~2.5 face areas instead of 20, so a query
-  // tests a few faces instead of dozens (the grid is short-lived; memory does not matter here).
-  constexpr std::size_t kFiner = 8;
-  VoxelGrid to_reference(box, area_of(reference), kFiner * reference.n_faces());
-  to_reference.add_all(reference);
-  VoxelGrid to_mesh(box, area_of(mesh), kFiner * mesh.n_faces());
-  to_mesh.add_all(mesh);
+  // Both grids span both meshes, so every sample lies inside the grid it queries (the grids
+  // are short-lived; their memory does not matter here).
+  GridLevels to_reference(box, reference);
+  GridLevels to_mesh(box, mesh);
 
   SurfaceDistance out;
   out.diagonal = bounding_diagonal(reference);

@@ -23,7 +23,11 @@ struct SurfaceDistance {
 // Each face gets k² samples (centroids of its k×k barycentric subdivision, each weighted by
 // area/k²), k chosen so a direction totals about `samples_per_direction`; every vertex is
 // also sampled for the maximum. 0 means 4 × the larger face count, clamped to [50k, 1M].
-// Nearest points come from a VoxelGrid over the other mesh; non-finite points are skipped.
+// Budget: only when the sampled mesh has more faces than that target, a face whose area share
+// of the target e is below 1 is not sampled on its own: in face order, the running sum of those
+// shares picks one face (its centroid, weight area / e) each time it crosses an integer.
+// Nearest points are exact, from VoxelGrids over the other mesh (a fine one and coarser ones
+// for samples known to lie far away); non-finite points are skipped.
 SurfaceDistance surface_distance(const Mesh& mesh, const Mesh& reference, std::size_t samples_per_direction = 0);
 
 // Bounding-box diagonal of a mesh's (finite) vertices.
