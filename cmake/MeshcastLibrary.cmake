@@ -1,3 +1,5 @@
+include(GNUInstallDirs)
+
 # meshcast_library(NAME DIR DEPS...): a folder's sources (all *.cpp under it except
 # the meshcast_*.cpp executables beside them) become one static library.
 function(meshcast_library name)
@@ -13,5 +15,5 @@ function(meshcast_executable tool lib)
   string(REPLACE "-" "_" stem ${tool})
   add_executable(meshcast-${tool} ${CMAKE_CURRENT_SOURCE_DIR}/meshcast_${stem}.cpp)
   target_link_libraries(meshcast-${tool} PRIVATE ${lib})
-  install(TARGETS meshcast-${tool} RUNTIME DESTINATION bin)
+  install(TARGETS meshcast-${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()
