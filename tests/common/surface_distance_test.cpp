@@ -1,4 +1,4 @@
-// Guards the surface distance metric: zero on identical meshes, the exact offset of parallel planes, one-sidedness, determinism.
+// Guards the surface distance metric: zero on identical meshes, the exact offset of parallel planes (near and far), one-sidedness, determinism, the sampling budget.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -59,4 +59,31 @@ TEST(SurfaceDistance, OneSidedDistancesSeeAMissingHalf) {
   const auto again = surface_distance(half, full, 50000);
   EXPECT_EQ(d.rms, again.rms);
   EXPECT_EQ(d.hausdorff, again.hausdorff);
+}
+
+TEST(SurfaceDistance, FarSurfacesAreMeasuredExactly) {
+  // Half the box apart: the samples' known bounds send them to the coarse grids, which must give
+  // the same exact nearest faces as the fine one.
+  const Mesh a = square(20, 0.5), ref = square(17, 0);
+  const auto d = surface_distance(a, ref);
+  EXPECT_NEAR(d.hausdorff, 0.5 / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(d.rms, 0.5 / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(d.rms_from_reference, 0.5 / std::sqrt(2.0), 1e-12);
+}
+
+TEST(SurfaceDistance, BudgetSamplesAnAreaWeightedSubset) {
+  // 10,000 and 20,000 faces against a target of 5,000 per direction: each direction samples its
+  // vertices and about 5,000 face centroids instead of one per face.
+  const Mesh half = square(100, 0, true), full = square(100, 0);
+  const auto d = surface_distance(half, full, 5000);
+  const std::size_t vertices = 101 * 101;
+  EXPECT_GT(d.samples, 2 * vertices + 2 * 4990);
+  EXPECT_LT(d.samples, 2 * vertices + 2 * 5010);
+  EXPECT_NEAR(d.hausdorff_to_reference, 0, 1e-12);
+  EXPECT_NEAR(d.hausdorff_from_reference, 0.5 / std::sqrt(2.0), 1e-9);  // a vertex on the far edge
+  const double rms_abs = std::sqrt(0.5 * (0.5 * 0.5 / 3));
+  EXPECT_NEAR(d.rms_from_reference, rms_abs / std::sqrt(2.0), 2e-3);
+  const auto again = surface_distance(half, full, 5000);
+  EXPECT_EQ(d.rms, again.rms);
+  EXPECT_EQ(d.samples, again.samples);
 }
