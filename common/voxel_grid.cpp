@@ -181,19 +181,40 @@ void VoxelGrid::for_each_voxel_of(const Point& a, const Point& b, const Point& c
   }
   const TriangleBoxTester tester(Point(half_len, half_len, half_len), a, b, c);
   bool any = false;
-  for (int z = l[2]; z <= h[2]; ++z)
-    for (int y = l[1]; y <= h[1]; ++y)
-      for (int x = l[0]; x <= h[0]; ++x) {
-        const Point center(origin_[0] + (x + 0.5) * cell_, origin_[1] + (y + 0.5) * cell_,
-                           origin_[2] + (z + 0.5) * cell_);
-        // The voxel lies in the face's cell range, so the box axes pass: skip them. A face
-        // clamped into the grid from outside may be listed more widely (harmless, and add
-        // and remove agree).
-        if (tester.overlaps_within_bounds(center)) {
-          visit(index(x, y, z));
-          any = true;
+  // The voxel lies in the face's cell range, so the box axes pass: skip them. A face clamped
+  // into the grid from outside may be listed more widely (harmless, and add and remove agree).
+  auto test_range = [&](int x0, int x1, int y0, int y1, int z0, int z1) {
+    for (int z = z0; z <= z1; ++z)
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
+          const Point center(origin_[0] + (x + 0.5) * cell_, origin_[1] + (y + 0.5) * cell_,
+                             origin_[2] + (z + 0.5) * cell_);
+          if (tester.overlaps_within_bounds(center)) {
+            visit(index(x, y, z));
+            any = true;
+          }
         }
-      }
+  };
+  constexpr int kGroup = 4;
+  const long range = long(h[0] - l[0] + 1) * (h[1] - l[1] + 1) * (h[2] - l[2] + 1);
+  if (range <= 2 * kGroup * kGroup * kGroup) {
+    test_range(l[0], h[0], l[1], h[1], l[2], h[2]);
+  } else {
+    // A large face (its box holds many voxels, it meets few): test groups of 4³ voxels first
+    // and skip those it misses. A group's box, with its own hair of slack, holds each of its
+    // voxels' slackened boxes, so a miss there is a miss for every one of them.
+    const double group_half = 0.5 * kGroup * cell_ * (1 + 1e-9);
+    const TriangleBoxTester coarse(Point(group_half, group_half, group_half), a, b, c);
+    for (int gz = l[2]; gz <= h[2]; gz += kGroup)
+      for (int gy = l[1]; gy <= h[1]; gy += kGroup)
+        for (int gx = l[0]; gx <= h[0]; gx += kGroup) {
+          const Point center(origin_[0] + (gx + 0.5 * kGroup) * cell_, origin_[1] + (gy + 0.5 * kGroup) * cell_,
+                             origin_[2] + (gz + 0.5 * kGroup) * cell_);
+          if (!coarse.overlaps(center)) continue;
+          test_range(gx, std::min(gx + kGroup - 1, h[0]), gy, std::min(gy + kGroup - 1, h[1]), gz,
+                     std::min(gz + kGroup - 1, h[2]));
+        }
+  }
   if (!any) {
     // Only a face outside the grid (or NaN corners) gets here: list it where its centroid clamps.
     const auto m = cell_of((a + b + c) / 3.0);
