@@ -88,7 +88,8 @@ struct OneSided {
 
 // Samples `from`, measures against `to` (through `grids`, built over `to`). The distance at a
 // point bounds the distance at a point q nearby (1-Lipschitz: d(q) <= d(p) + |q - p|); the
-// bound, from the face's corners and the previous sample, picks the grid level for q.
+// bound from the face's corners and its previous sample picks the grid level for q. Vertices
+// go in breadth-first order, so that each but the first of a component has a measured neighbour.
 OneSided one_sided(const Mesh& from, const Mesh& to, GridLevels& grids, std::size_t target) {
   OneSided out;
   const double total_area = area_of(from);
@@ -98,29 +99,40 @@ OneSided one_sided(const Mesh& from, const Mesh& to, GridLevels& grids, std::siz
   }
   constexpr double kUnknown = std::numeric_limits<double>::infinity();
   double sum_sq = 0, weight = 0;
-  Point last_point(0, 0, 0);
-  double last = kUnknown;  // distance at last_point
   // Returns the distance at p (kUnknown if p is skipped).
   auto measure = [&](const Point& p, double w, double bound) {
     if (!finite(p)) return kUnknown;
-    if (last < kUnknown) bound = std::min(bound, last + (p - last_point).norm());
     const auto hit = grids.nearest(p, bound);
     if (!hit) return kUnknown;
     out.max = std::max(out.max, hit->squared_distance);
     sum_sq += w * hit->squared_distance;
     weight += w;
     ++out.samples;
-    last_point = p;
-    last = std::sqrt(hit->squared_distance);
-    return last;
+    return std::sqrt(hit->squared_distance);
   };
+  // Vertex samples weigh 0, so their order changes nothing but the cost.
   std::vector<double> at_vertex(from.n_vertices(), kUnknown);
-  for (auto v : from.vertices()) {
-    const Point& p = from.point(v);
-    double bound = kUnknown;
-    for (auto n : from.vv_range(v))
-      if (at_vertex[n.idx()] < kUnknown) bound = std::min(bound, at_vertex[n.idx()] + (p - from.point(n)).norm());
-    at_vertex[v.idx()] = measure(p, 0.0, bound);
+  std::vector<char> queued(from.n_vertices(), 0);
+  std::vector<Mesh::VertexHandle> queue;
+  queue.reserve(from.n_vertices());
+  for (auto seed : from.vertices()) {
+    if (queued[seed.idx()]) continue;
+    queued[seed.idx()] = 1;
+    queue.clear();
+    queue.push_back(seed);
+    for (std::size_t next = 0; next < queue.size(); ++next) {
+      const auto v = queue[next];
+      const Point& p = from.point(v);
+      double bound = kUnknown;
+      for (auto n : from.vv_range(v)) {
+        if (at_vertex[n.idx()] < kUnknown) bound = std::min(bound, at_vertex[n.idx()] + (p - from.point(n)).norm());
+        if (!queued[n.idx()]) {
+          queued[n.idx()] = 1;
+          queue.push_back(n);
+        }
+      }
+      at_vertex[v.idx()] = measure(p, 0.0, bound);
+    }
   }
   // Sampling budget: when there are more faces than the target, a face whose share of the
   // samples is e < 1 is sampled (once, at its centroid, weighted area / e) only when the running
@@ -133,8 +145,10 @@ OneSided one_sided(const Mesh& from, const Mesh& to, GridLevels& grids, std::siz
       const Point &a = from.point(c[0]), &b = from.point(c[1]), &d = from.point(c[2]);
       const double area = 0.5 * ((b - a) % (d - a)).norm();
       if (!(area > 0) || !std::isfinite(area)) continue;
+      Point previous(0, 0, 0);
+      double at_previous = kUnknown;  // the face's previous sample
       auto bound = [&](const Point& p) {
-        double best = kUnknown;
+        double best = at_previous < kUnknown ? at_previous + (p - previous).norm() : kUnknown;
         for (int i = 0; i < 3; ++i)
           if (at_vertex[c[i].idx()] < kUnknown) best = std::min(best, at_vertex[c[i].idx()] + (p - from.point(c[i])).norm());
         return best;
@@ -154,10 +168,12 @@ OneSided one_sided(const Mesh& from, const Mesh& to, GridLevels& grids, std::siz
       for (int i = 0; i < k; ++i)
         for (int j = 0; i + j < k; ++j) {
           const Point up = a + u * (i + 1.0 / 3) + v * (j + 1.0 / 3);  // upright sub-triangle
-          measure(up, w, bound(up));
+          at_previous = measure(up, w, bound(up));
+          previous = up;
           if (i + j < k - 1) {
             const Point down = a + u * (i + 2.0 / 3) + v * (j + 2.0 / 3);  // inverted one
-            measure(down, w, bound(down));
+            at_previous = measure(down, w, bound(down));
+            previous = down;
           }
         }
     }
