@@ -7,7 +7,8 @@
 #include <vector>
 
 #include <OpenMesh/Tools/Decimater/BaseDecimaterT.hh>
-#include <OpenMesh/Tools/Utils/HeapT.hh>
+
+#include "server/decompose/vertex_heap.hpp"
 
 namespace meshcast::server {
 
@@ -18,6 +19,8 @@ namespace meshcast::server {
 // collapses by the priority module first and stops at the first legal one, so the costly binary
 // modules run about once per heap update instead of once per outgoing halfedge. Same result as
 // DecimaterT otherwise: the best legal target per vertex, the lowest priority first.
+// (Heaping by the priority alone and checking only at pop time runs the modules less often, but
+// rebuilt bunny00 and elephant 1.4-30x worse: the keys must be those of legal collapses.)
 template <class MeshT>
 class RecheckingDecimaterT : public OpenMesh::Decimater::BaseDecimaterT<MeshT> {
  public:
@@ -44,30 +47,13 @@ class RecheckingDecimaterT : public OpenMesh::Decimater::BaseDecimaterT<MeshT> {
   bool stopped_early() const { return stopped_early_; }
 
  private:
-  class HeapInterface {
-   public:
-    explicit HeapInterface(RecheckingDecimaterT* d) : d_(d) {}
-    bool less(VertexHandle a, VertexHandle b) { return key(a) < key(b); }
-    bool greater(VertexHandle a, VertexHandle b) { return key(a) > key(b); }
-    int get_heap_position(VertexHandle v) { return d_->heap_position_[static_cast<std::size_t>(v.idx())]; }
-    void set_heap_position(VertexHandle v, int i) { d_->heap_position_[static_cast<std::size_t>(v.idx())] = i; }
-
-   private:
-    // Ties broken by index, so the order never depends on the heap's history.
-    std::pair<float, int> key(VertexHandle v) const { return {d_->priority_[static_cast<std::size_t>(v.idx())], v.idx()}; }
-    RecheckingDecimaterT* d_;
-  };
-  using Heap = OpenMesh::Utils::HeapT<VertexHandle, HeapInterface>;
-
-  void heap_vertex(Heap& heap, VertexHandle v);
+  void heap_vertex(VertexHeap& heap, VertexHandle v);
   bool collapse_legal(const CollapseInfo& ci);
   bool link_condition(const CollapseInfo& ci);
 
   MeshT& mesh_;
   std::vector<VertexHandle> ring_;
   Module* priority_module_ = nullptr;
-  std::vector<float> priority_;
-  std::vector<int> heap_position_;
   std::vector<HalfedgeHandle> target_;
   std::vector<std::pair<float, HalfedgeHandle>> candidates_;
   std::vector<Removal> removals_;
@@ -118,7 +104,7 @@ bool RecheckingDecimaterT<MeshT>::link_condition(const CollapseInfo& ci) {
 }
 
 template <class MeshT>
-void RecheckingDecimaterT<MeshT>::heap_vertex(Heap& heap, VertexHandle v) {
+void RecheckingDecimaterT<MeshT>::heap_vertex(VertexHeap& heap, VertexHandle v) {
   // Priority first, topology later: the link condition costs more than the quadric, and only
   // the candidates ahead of the first legal one need it. The stable sort keeps the legal ones
   // in the order they had, so the choice is the same as testing all of them first.
@@ -145,15 +131,10 @@ void RecheckingDecimaterT<MeshT>::heap_vertex(Heap& heap, VertexHandle v) {
   }
   const auto i = static_cast<std::size_t>(v.idx());
   target_[i] = best;
-  priority_[i] = best_prio;
-  if (best.is_valid()) {
-    if (heap.is_stored(v))
-      heap.update(v);
-    else
-      heap.insert(v);
-  } else if (heap.is_stored(v)) {
-    heap.remove(v);
-  }
+  if (best.is_valid())
+    heap.set(v.idx(), best_prio);
+  else
+    heap.remove(v.idx());
 }
 
 template <class MeshT>
@@ -165,18 +146,15 @@ std::size_t RecheckingDecimaterT<MeshT>::decimate_to_faces(std::size_t n_faces) 
     if (!mesh_.status(f).deleted()) ++faces;
   if (faces <= n_faces) return 0;
 
-  priority_.assign(mesh_.n_vertices(), -1.0f);
-  heap_position_.assign(mesh_.n_vertices(), -1);
   target_.assign(mesh_.n_vertices(), HalfedgeHandle());
-  Heap heap{HeapInterface(this)};
-  heap.reserve(mesh_.n_vertices());
+  VertexHeap heap(mesh_.n_vertices());
   for (auto v : mesh_.vertices())
     if (!mesh_.status(v).deleted()) heap_vertex(heap, v);
 
   std::vector<VertexHandle> support;
   std::size_t collapses = 0;
   while (!heap.empty() && faces > n_faces) {
-    const VertexHandle v = heap.front();
+    const VertexHandle v(heap.front());
     heap.pop_front();
     CollapseInfo ci(mesh_, target_[static_cast<std::size_t>(v.idx())]);
     // The one change from DecimaterT: ask topology and every module again, since the mesh may

@@ -14,6 +14,7 @@
 #include "server/decompose/decimater.hpp"
 #include "server/decompose/mod_feature_path.hpp"
 #include "server/decompose/mod_reinsertion.hpp"
+#include "server/decompose/spatial_order.hpp"
 
 namespace meshcast::server {
 
@@ -49,6 +50,7 @@ Decomposition decompose(const Mesh& input, const DecomposeOptions& options, Deco
 
   Mesh mesh = input;
   if (mesh.has_vertex_status()) mesh.garbage_collection();
+  mesh = spatially_ordered(mesh);
 
   // Quantize first, so the positions the client receives are the ones the rules were checked on.
   std::vector<std::array<double, 3>> points;

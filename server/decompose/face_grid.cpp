@@ -36,6 +36,7 @@ void FaceGrid::build(const Mesh& mesh, double cell) {
   buckets_.clear();
   bucket_cells_.clear();
   ranges_.assign(mesh.n_faces(), Range{});
+  boxes_.assign(mesh.n_faces(), {});
   stamp_.assign(mesh.n_faces(), 0);
   query_ = 0;
   listed_ = 0;
@@ -101,6 +102,11 @@ void FaceGrid::insert(const Mesh& mesh, Mesh::FaceHandle f) {
   lo.minimize(c);
   hi.maximize(b);
   hi.maximize(c);
+  auto& box = boxes_[static_cast<std::size_t>(f.idx())];
+  for (int a = 0; a < 3; ++a) {
+    box[a] = std::nextafter(static_cast<float>(lo[a]), -std::numeric_limits<float>::infinity());
+    box[3 + a] = std::nextafter(static_cast<float>(hi[a]), std::numeric_limits<float>::infinity());
+  }
   Range& r = ranges_[static_cast<std::size_t>(f.idx())];
   r.lo = cell_of(lo);
   r.hi = cell_of(hi);

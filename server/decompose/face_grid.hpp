@@ -20,7 +20,7 @@ class FaceGrid {
   void insert(const geometry::Mesh& mesh, geometry::Mesh::FaceHandle f);
   void remove(geometry::Mesh::FaceHandle f);
 
-  // Calls visit(FaceHandle) once per face listed in a cell that meets [lo, hi] until visit
+  // Calls visit(FaceHandle) once per face whose bounding box meets [lo, hi] until visit
   // returns true; returns whether it did.
   template <class Visit>
   bool find(const geometry::Point& lo, const geometry::Point& hi, Visit&& visit);
@@ -48,6 +48,9 @@ class FaceGrid {
   std::vector<std::vector<std::uint32_t>> buckets_;  // face indices per used cell
   std::vector<Cell> bucket_cells_;
   std::vector<Range> ranges_;           // per face
+  // Per face, its bounding box rounded outwards to float: a cheap, conservative reject of the
+  // faces that merely share a cell with the query box.
+  std::vector<std::array<float, 6>> boxes_;
   std::vector<std::uint32_t> stamp_;    // per face, to visit each face once per query
   std::uint32_t query_ = 0;
   std::size_t listed_ = 0;
@@ -64,6 +67,9 @@ bool FaceGrid::find(const geometry::Point& lo, const geometry::Point& hi, Visit&
     for (std::uint32_t f : buckets_[i]) {
       if (stamp_[f] == query_) continue;
       stamp_[f] = query_;
+      const auto& box = boxes_[f];
+      if (box[0] > hi[0] || box[1] > hi[1] || box[2] > hi[2] || box[3] < lo[0] || box[4] < lo[1] || box[5] < lo[2])
+        continue;
       if (visit(geometry::Mesh::FaceHandle(static_cast<int>(f)))) return true;
     }
     return false;

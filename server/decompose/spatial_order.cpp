@@ -1,0 +1,78 @@
+#include "server/decompose/spatial_order.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <vector>
+
+namespace meshcast::server {
+
+using geometry::Mesh;
+
+namespace {
+
+// Spreads the low 21 bits of x so that two zero bits follow each one.
+std::uint64_t spread(std::uint64_t x) {
+  x &= 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffffULL;
+  x = (x | x << 16) & 0x1f0000ff0000ffULL;
+  x = (x | x << 8) & 0x100f00f00f00f00fULL;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+  x = (x | x << 2) & 0x1249249249249249ULL;
+  return x;
+}
+
+}  // namespace
+
+Mesh spatially_ordered(const Mesh& mesh) {
+  const auto n = mesh.n_vertices();
+  if (n == 0) return mesh;
+  Mesh::Point lo = mesh.point(Mesh::VertexHandle(0)), hi = lo;
+  for (auto v : mesh.vertices()) {
+    lo.minimize(mesh.point(v));
+    hi.maximize(mesh.point(v));
+  }
+  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  const double scale = extent > 0 ? double((1 << 21) - 1) / extent : 0.0;
+  std::vector<std::uint64_t> code(n);
+  for (auto v : mesh.vertices()) {
+    std::uint64_t c = 0;
+    for (int a = 0; a < 3; ++a) c |= spread(static_cast<std::uint64_t>((mesh.point(v)[a] - lo[a]) * scale)) << a;
+    code[static_cast<std::size_t>(v.idx())] = c;
+  }
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return code[a] < code[b]; });
+  std::vector<std::uint32_t> rank(n);
+  for (std::uint32_t i = 0; i < n; ++i) rank[order[i]] = i;
+
+  // Faces by their lowest new vertex index: they follow the vertices along the curve.
+  struct Face {
+    std::uint32_t key;
+    std::uint32_t v[3];
+  };
+  std::vector<Face> faces;
+  faces.reserve(mesh.n_faces());
+  for (auto f : mesh.faces()) {
+    Face face{};
+    int i = 0;
+    for (auto v : mesh.fv_range(f)) face.v[i++] = rank[static_cast<std::size_t>(v.idx())];
+    if (i != 3) return mesh;
+    face.key = std::min({face.v[0], face.v[1], face.v[2]});
+    faces.push_back(face);
+  }
+  std::stable_sort(faces.begin(), faces.end(), [](const Face& a, const Face& b) { return a.key < b.key; });
+
+  Mesh out;
+  out.reserve(n, mesh.n_edges(), mesh.n_faces());
+  for (auto i : order) out.add_vertex(mesh.point(Mesh::VertexHandle(static_cast<int>(i))));
+  for (const auto& face : faces) {
+    const Mesh::VertexHandle a(static_cast<int>(face.v[0])), b(static_cast<int>(face.v[1])),
+        c(static_cast<int>(face.v[2]));
+    if (!out.add_face(a, b, c).is_valid()) return mesh;
+  }
+  return out;
+}
+
+}  // namespace meshcast::server
