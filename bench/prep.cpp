@@ -81,14 +81,17 @@ int main(int argc, char** argv) {
   rows.push_back(measure("elephant.off", load(data + "/elephant.off")));
   rows.push_back(measure("bunny00.off", load(data + "/bunny00.off")));
   if (!quick) {
-    // Large input: Loop subdivision of a real model, as DESIGN.md asks (26k -> 1.66M vertices).
-    Mesh big = load(data + "/armadillo.off");
-    OpenMesh::Subdivider::Uniform::LoopT<Mesh, double> loop;
-    loop.attach(big);
-    loop(3);
-    loop.detach();
-    big.update_face_normals();
-    rows.push_back(measure("armadillo.off x Loop^3", big));
+    // Large inputs: Loop subdivision of real models, as DESIGN.md asks: armadillo (26k -> 1.66M
+    // vertices, smooth) and man (17k -> 1.12M, with creases and locked vertices).
+    for (const char* name : {"armadillo.off", "man.off"}) {
+      Mesh big = load(data + "/" + name);
+      OpenMesh::Subdivider::Uniform::LoopT<Mesh, double> loop;
+      loop.attach(big);
+      loop(3);
+      loop.detach();
+      big.update_face_normals();
+      rows.push_back(measure(std::string(name) + " x Loop^3", big));
+    }
   }
 
   std::printf("target: %zu base faces; goal: prep <= 3.0x plain time, >= 1M vertices in < 60 s\n", kBaseFaces);
