@@ -50,6 +50,16 @@ class RecheckingDecimaterT : public OpenMesh::Decimater::BaseDecimaterT<MeshT> {
   void heap_vertex(VertexHeap& heap, VertexHandle v);
   bool collapse_legal(const CollapseInfo& ci);
   bool link_condition(const CollapseInfo& ci);
+  // valence(v) == 3, but stops after four steps instead of walking the whole ring.
+  bool valence_is_3(VertexHandle v) const {
+    const auto start = mesh_.halfedge_handle(v);
+    auto h = start;
+    for (int n = 1; n <= 3; ++n) {
+      h = mesh_.cw_rotated_halfedge_handle(h);
+      if (h == start) return n == 3;
+    }
+    return false;
+  }
 
   MeshT& mesh_;
   std::vector<VertexHandle> ring_;
@@ -68,7 +78,7 @@ bool RecheckingDecimaterT<MeshT>::collapse_legal(const CollapseInfo& ci) {
   if (mesh_.status(ci.v0).locked()) return false;
   if (!link_condition(ci)) return false;
   // Collapsing would leave the two valence-3 vertices vl, vr joined twice.
-  if (ci.vl.is_valid() && ci.vr.is_valid() && mesh_.valence(ci.vl) == 3 && mesh_.valence(ci.vr) == 3 &&
+  if (ci.vl.is_valid() && ci.vr.is_valid() && valence_is_3(ci.vl) && valence_is_3(ci.vr) &&
       mesh_.find_halfedge(ci.vl, ci.vr).is_valid())
     return false;
   if (mesh_.status(ci.v0).feature() && !mesh_.status(mesh_.edge_handle(ci.v0v1)).feature()) return false;
