@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/flip_criterion.hpp"
+#include "common/morton.hpp"
 
 namespace meshcast::client {
 
@@ -22,17 +23,6 @@ bool keeps_orientation(const Point& parent, const Point& u, const Point& v, cons
   if (!((cross | parent) > kMinShare * parent.sqrnorm())) return false;
   const double longest = std::max({(v - u).sqrnorm(), (w - v).sqrnorm(), (u - w).sqrnorm()});
   return cross.norm() > 1e-10 * longest;
-}
-
-std::uint64_t spread_bits(std::uint64_t x) {
-  // 21 bits to every third bit of 63.
-  x &= 0x1fffff;
-  x = (x | x << 32) & 0x1f00000000ffffULL;
-  x = (x | x << 16) & 0x1f0000ff0000ffULL;
-  x = (x | x << 8) & 0x100f00f00f00f00fULL;
-  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
-  x = (x | x << 2) & 0x1249249249249249ULL;
-  return x;
 }
 
 double mesh_area(const Mesh& mesh) {
@@ -133,7 +123,7 @@ void RebuildEngine::insert_batch(std::span<const StreamPoint> points) {
     for (int a = 0; a < 3; ++a) {
       const double t = (points[i].position[a] - box_.min[a]) * scale[a];
       const std::uint64_t q = t >= 0 ? (t < 2097151.0 ? static_cast<std::uint64_t>(t) : 2097151u) : 0u;
-      key |= spread_bits(q) << a;
+      key |= geometry::spread_bits(q) << a;
     }
     order_.emplace_back(key, i);
   }

@@ -6,24 +6,11 @@
 #include <numeric>
 #include <vector>
 
+#include "common/morton.hpp"
+
 namespace meshcast::server {
 
 using geometry::Mesh;
-
-namespace {
-
-// Spreads the low 21 bits of x so that two zero bits follow each one.
-std::uint64_t spread(std::uint64_t x) {
-  x &= 0x1fffff;
-  x = (x | x << 32) & 0x1f00000000ffffULL;
-  x = (x | x << 16) & 0x1f0000ff0000ffULL;
-  x = (x | x << 8) & 0x100f00f00f00f00fULL;
-  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
-  x = (x | x << 2) & 0x1249249249249249ULL;
-  return x;
-}
-
-}  // namespace
 
 Mesh spatially_ordered(const Mesh& mesh) {
   const auto n = mesh.n_vertices();
@@ -34,11 +21,12 @@ Mesh spatially_ordered(const Mesh& mesh) {
     hi.maximize(mesh.point(v));
   }
   const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
-  const double scale = extent > 0 ? double((1 << 21) - 1) / extent : 0.0;
+  const double scale = extent > 0 ? double((1 << geometry::kMortonBitsPerAxis) - 1) / extent : 0.0;
   std::vector<std::uint64_t> code(n);
   for (auto v : mesh.vertices()) {
     std::uint64_t c = 0;
-    for (int a = 0; a < 3; ++a) c |= spread(static_cast<std::uint64_t>((mesh.point(v)[a] - lo[a]) * scale)) << a;
+    for (int a = 0; a < 3; ++a)
+      c |= geometry::spread_bits(static_cast<std::uint64_t>((mesh.point(v)[a] - lo[a]) * scale)) << a;
     code[static_cast<std::size_t>(v.idx())] = c;
   }
   std::vector<std::uint32_t> order(n);
