@@ -44,7 +44,8 @@ FlipDecision normal_variation_rule(const FlipQuad& q, double max_variation_deg);
 FlipDecision min_angle_rule(const FlipQuad& q, double max_crease_deg);
 
 // §3.3.2 in order: area ratio, crease angle, normal variation, then the minimum-angle rule;
-// true means flip. Validity (flip_is_valid) is checked first.
+// true means flip. Validity (flip_is_valid) is checked first, and no rule flips an edge that
+// the crease rule would keep.
 bool flip_criterion(const FlipQuad& q, const proto::FlipParams& params);
 
 }  // namespace meshcast::geometry

@@ -142,3 +142,16 @@ TEST(FlipCriterion, RulesApplyInOrder) {
   p.area_ratio = 0.05f;
   EXPECT_TRUE(flip_criterion(q, p));
 }
+
+TEST(FlipCriterion, SliverRemovalNeverDeepensACrease) {
+  // c stands just off a-b near b, on a crease: (a, b, c) is a sliver beside a big (b, a, d),
+  // but the flipped pair would meet at a sharper crease still.
+  const auto q = quad(Point(0, 0, 0), Point(2, 0, 0), Point(2, 0.04, -0.11), Point(-0.1, -3, -0.5));
+  ASSERT_TRUE(flip_is_valid(q));
+  EXPECT_EQ(area_ratio_rule(q, 0.05), FlipDecision::flip);
+  EXPECT_EQ(crease_rule(q, 25), FlipDecision::keep);
+  EXPECT_FALSE(flip_criterion(q, params()));
+  auto p = params();
+  p.crease_deg = 90;  // a crease this deep is allowed: the sliver goes
+  EXPECT_TRUE(flip_criterion(q, p));
+}
