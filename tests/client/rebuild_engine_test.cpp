@@ -191,6 +191,10 @@ TEST(RebuildEngineQuality, FandiskKeepsEveryFeatureEdge) {
 // never raise the normal variation, or letting it decide the gated-out flips, improves the lossy
 // rebuild 35-50% but the cut more (ratio 2.7-3.2) and costs lossless RMS 3-10×;
 // pushing the 2-ring after insertion, gating feature splits by distance: no effect.
+// Measured 2026-12-14, after the crease veto on sliver flips: fandisk 0.0167% against 2 × 0.00616%
+// (ratio 2.7; seeds 1-6: 2.6-10.7). The cut is prep's own order, so it gets the points that matter
+// first: the original mesh decimated (quadric, locked to the received set) reaches 0.0153% on the
+// lossy set and 0.0022% on the cut (ratio 6.8), so even that oracle misses the 2× bound here.
 TEST(RebuildEngineQuality, DISABLED_HalfLossIsWithinTwiceTheLosslessCut) {
   for (const char* name : {"fandisk", "elephant"}) {
     const Model& m = model(name);
@@ -238,6 +242,12 @@ TEST(RebuildEngineQuality, RmsGrowsWithLoss) {
 // of 10-15° passes (1.13) only because stream order gets worse (0.024% -> 0.039%); the random
 // order's own RMS does not improve. Deferring points far from their nearest face (distance >
 // 0.15-0.5 of its longest edge) until later packets: worse in stream order (0.024% -> 0.050%).
+// Measured 2026-12-14: random 0.0517% against 0.0239%. The random rebuild ends with 28 folds
+// (non-feature edges creasing > 120°; the input has none, stream order 1), each made by one
+// insertion and its flips and never undone; its 15 worst faces hold 75% of the squared error.
+// Stream order without the per-packet Morton sort gives 0.045%, farthest-first within each packet
+// 0.021% (random order 0.042%): the result swings with the order within a packet about as much. Vetoing flips that
+// make a fold halves the folds but worsens elephant Loop² (RMS 0.015% -> 0.027%).
 TEST(RebuildEngineQuality, DISABLED_RandomPermutationIsCloseToStreamOrder) {
   for (const char* name : {"fandisk", "elephant"}) {
     const Model& m = model(name);
