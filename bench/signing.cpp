@@ -16,6 +16,7 @@
 #include "proto/packetizer.hpp"
 #include "proto/vertex_packet.hpp"
 #include "server/carousel.hpp"
+#include "tests/support/grid_base.hpp"
 
 namespace {
 
@@ -35,18 +36,7 @@ proto::Stream synthetic_stream(std::size_t n) {
   s.box = {{0, 0, 0}, {1, 1, 1}};
   s.quant_bits = 16;
   s.chunk_size = 2000;
-  constexpr std::uint32_t side = 30, step = 65535 / (side - 1);
-  for (std::uint32_t y = 0; y < side; ++y)
-    for (std::uint32_t x = 0; x < side; ++x) {
-      s.base.positions.push_back({x * step, y * step, 0});
-      s.base.feature_vertex.push_back(false);
-    }
-  for (std::uint32_t y = 0; y + 1 < side; ++y)
-    for (std::uint32_t x = 0; x + 1 < side; ++x) {
-      const std::uint32_t v = y * side + x;
-      s.base.faces.push_back({v, v + 1, v + side});
-      s.base.faces.push_back({v + 1, v + side + 1, v + side});
-    }
+  s.base = meshcast::testing::grid_base(30);
   std::mt19937 rng(7);
   std::uniform_int_distribution<std::uint32_t> coord(0, 65535);
   for (std::size_t i = 0; i < n; ++i) s.vertices.push_back({{coord(rng), coord(rng), coord(rng)}, i % 9 == 0});

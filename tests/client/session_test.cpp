@@ -14,6 +14,7 @@
 #include "proto/datagram.hpp"
 #include "proto/packetizer.hpp"
 #include "proto/vertex_packet.hpp"
+#include "tests/support/grid_base.hpp"
 
 namespace meshcast::client {
 namespace {
@@ -28,18 +29,9 @@ proto::Stream make_stream(std::uint32_t side, std::uint32_t stream_vertices, std
   s.box = {{0, 0, 0}, {1, 1, 1}};
   s.quant_bits = 16;
   s.chunk_size = chunk_size;
-  const std::uint32_t step = 65535 / (side - 1);
-  for (std::uint32_t y = 0; y < side; ++y)
-    for (std::uint32_t x = 0; x < side; ++x) {
-      s.base.positions.push_back({x * step, y * step, 0});
-      s.base.feature_vertex.push_back(y == 0);
-    }
-  for (std::uint32_t y = 0; y + 1 < side; ++y)
-    for (std::uint32_t x = 0; x + 1 < side; ++x) {
-      const std::uint32_t v = y * side + x;
-      s.base.faces.push_back({v, v + 1, v + side});
-      s.base.faces.push_back({v + 1, v + side + 1, v + side});
-    }
+  s.base = meshcast::testing::grid_base(side);
+  // The row y = 0 is a feature line.
+  for (std::uint32_t x = 0; x < side; ++x) s.base.feature_vertex[x] = true;
   for (std::uint32_t x = 0; x + 1 < side; ++x) s.base.feature_edges.push_back({x, x + 1});
   std::mt19937 rng(seed);
   std::uniform_int_distribution<std::uint32_t> coord(0, 65535);

@@ -12,6 +12,7 @@
 #include "proto/packetizer.hpp"
 #include "proto/vertex_packet.hpp"
 #include "server/carousel.hpp"
+#include "tests/support/grid_base.hpp"
 
 namespace meshcast::client {
 namespace {
@@ -25,18 +26,7 @@ proto::Stream grid_stream() {
   s.box = {{0, 0, 0}, {1, 1, 1}};
   s.quant_bits = 16;
   s.chunk_size = 100;
-  constexpr std::uint32_t side = 10, step = 65535 / (side - 1);
-  for (std::uint32_t y = 0; y < side; ++y)
-    for (std::uint32_t x = 0; x < side; ++x) {
-      s.base.positions.push_back({x * step, y * step, 0});
-      s.base.feature_vertex.push_back(false);
-    }
-  for (std::uint32_t y = 0; y + 1 < side; ++y)
-    for (std::uint32_t x = 0; x + 1 < side; ++x) {
-      const std::uint32_t v = y * side + x;
-      s.base.faces.push_back({v, v + 1, v + side});
-      s.base.faces.push_back({v + 1, v + side + 1, v + side});
-    }
+  s.base = meshcast::testing::grid_base(10);
   std::mt19937 rng(3);
   std::uniform_int_distribution<std::uint32_t> coord(0, 65535);
   for (std::uint32_t i = 0; i < 600; ++i) s.vertices.push_back({{coord(rng), coord(rng), 0}, false});

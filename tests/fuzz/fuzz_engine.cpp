@@ -15,6 +15,7 @@
 #include "client/rebuild_engine.hpp"
 #include "common/base_mesh.hpp"
 #include "proto/quantizer.hpp"
+#include "tests/support/grid_base.hpp"
 
 using namespace meshcast;
 
@@ -46,19 +47,10 @@ struct Reader {
 
 // A flat side × side grid patch with a boundary of feature edges, or a closed octahedron.
 proto::BaseMesh grid_base(std::uint32_t side) {
-  proto::BaseMesh b;
-  const std::uint32_t step = 65535 / (side - 1);
+  proto::BaseMesh b = meshcast::testing::grid_base(side, 32768);
   for (std::uint32_t y = 0; y < side; ++y)
-    for (std::uint32_t x = 0; x < side; ++x) {
-      b.positions.push_back({x * step, y * step, 32768});
-      b.feature_vertex.push_back(x == 0 || y == 0 || x + 1 == side || y + 1 == side);
-    }
-  for (std::uint32_t y = 0; y + 1 < side; ++y)
-    for (std::uint32_t x = 0; x + 1 < side; ++x) {
-      const std::uint32_t v = y * side + x;
-      b.faces.push_back({v, v + 1, v + side});
-      b.faces.push_back({v + 1, v + side + 1, v + side});
-    }
+    for (std::uint32_t x = 0; x < side; ++x)
+      b.feature_vertex[y * side + x] = x == 0 || y == 0 || x + 1 == side || y + 1 == side;
   for (std::uint32_t i = 0; i + 1 < side; ++i) {
     b.feature_edges.push_back({i, i + 1});
     b.feature_edges.push_back({i * side, (i + 1) * side});

@@ -13,6 +13,7 @@
 #include "proto/datagram.hpp"
 #include "proto/packetizer.hpp"
 #include "server/carousel.hpp"
+#include "tests/support/grid_base.hpp"
 
 using namespace meshcast;
 
@@ -27,18 +28,8 @@ proto::Stream grid_stream(std::uint32_t side, std::uint32_t vertices, std::uint3
   s.model_name = "fuzz" + std::to_string(seed);
   s.box = {{0, 0, 0}, {1, 1, 1}};
   s.chunk_size = 40;
-  const std::uint32_t step = 65535 / (side - 1);
-  for (std::uint32_t y = 0; y < side; ++y)
-    for (std::uint32_t x = 0; x < side; ++x) {
-      s.base.positions.push_back({x * step, y * step, seed});
-      s.base.feature_vertex.push_back(x == 0);
-    }
-  for (std::uint32_t y = 0; y + 1 < side; ++y)
-    for (std::uint32_t x = 0; x + 1 < side; ++x) {
-      const std::uint32_t v = y * side + x;
-      s.base.faces.push_back({v, v + 1, v + side});
-      s.base.faces.push_back({v + 1, v + side + 1, v + side});
-    }
+  s.base = meshcast::testing::grid_base(side, seed);
+  for (std::uint32_t y = 0; y < side; ++y) s.base.feature_vertex[y * side] = true;  // the column x = 0
   std::uint32_t state = seed * 2654435761u + 1;
   for (std::uint32_t i = 0; i < vertices; ++i) {
     state = state * 1664525u + 1013904223u;
