@@ -163,10 +163,26 @@ FlipDecision area_rule(const QuadGeometry& g, double min_ratio) {
   return larger_is_worse(-g.ratio(false), -g.ratio(true), -min_ratio);
 }
 
+// Where both diagonals crease past the threshold, a flip must lower the crease plus this share
+// of the normal variation. Lowering the crease alone (by 1-4° at times) made folds beside the
+// quad: in random order, elephant kept 28 non-feature edges creasing past 120° (the input has
+// none) and its RMS swung 0.030-0.073% with the order. Measured on lossless rebuilds, weight 0
+// (the crease alone) / 0.25 / 0.35 / 0.5 / 1: elephant RMS 0.024 / 0.019 / 0.021 / 0.023 / 0.034%,
+// random order (seeds 99-105) up to 0.073 / 0.038 / 0.028 / 0.035 / 0.035%; fandisk Loop² RMS
+// 0.94 / 0.093 / 0.021 / 0.099 / 0.098%; elephant Loop² 0.015 / 0.0006 / 0.011 / 0.021 / 0.021%;
+// fandisk and bunny00 unchanged.
+constexpr double kVariationWeight = 0.35;
+
 FlipDecision crease_rule_of(const QuadGeometry& g, double max_crease_deg) {
   // The angle grows as its cosine falls.
   thread_local CosOfThreshold threshold;
-  return larger_is_worse(-g.crease_cos(false), -g.crease_cos(true), -threshold.of(max_crease_deg));
+  const double limit = threshold.of(max_crease_deg), now = g.crease_cos(false), after = g.crease_cos(true);
+  const FlipDecision d = larger_is_worse(-now, -after, -limit);
+  if (d != FlipDecision::flip || after > limit) return d;  // bad now, fine after: flip
+  auto roughness = [&](double cos, bool flipped) {
+    return std::acos(std::clamp(cos, -1.0, 1.0)) * kDeg + kVariationWeight * g.variation_deg(flipped);
+  };
+  return roughness(after, true) < roughness(now, false) ? FlipDecision::flip : FlipDecision::keep;
 }
 
 FlipDecision variation_rule(const QuadGeometry& g, double max_variation_deg) {

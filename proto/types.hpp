@@ -38,6 +38,8 @@ struct FlipParams {
   // crease-driven flips that put edges along ridges, essential as the prototype found.
   // Lossless elephant: 45° gave Hausdorff 1.43% / RMS 0.068%, 30° 1.49% / 0.049%, 25°
   // 0.86% / 0.024%; fandisk RMS 0.0049% at 45°, 0.00054% at 25-30°; 20° is no better.
+  // Where both diagonals are past it, a flip must also lower the crease plus 0.35 × the normal
+  // variation (common/flip_criterion.cpp says why), and no sliver flip may deepen a crease.
   float crease_deg = 25.0f;
   // Flip at once if the normal variation (sum of creases to the 4 outer triangles, degrees)
   // exceeds this: removes ripples. 90° beat 60° (60° fights the crease rule on curved parts:

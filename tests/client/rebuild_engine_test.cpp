@@ -191,8 +191,8 @@ TEST(RebuildEngineQuality, FandiskKeepsEveryFeatureEdge) {
 // never raise the normal variation, or letting it decide the gated-out flips, improves the lossy
 // rebuild 35-50% but the cut more (ratio 2.7-3.2) and costs lossless RMS 3-10×;
 // pushing the 2-ring after insertion, gating feature splits by distance: no effect.
-// Measured 2026-12-14, after the crease veto on sliver flips: fandisk 0.0167% against 2 × 0.00616%
-// (ratio 2.7; seeds 1-6: 2.6-10.7). The cut is prep's own order, so it gets the points that matter
+// Measured 2026-12-14, after the crease veto on sliver flips and the roughness rule on crease flips:
+// fandisk 0.0147% against 2 × 0.00616% (ratio 2.4; the veto alone 2.7, seeds 1-6: 2.6-10.7). The cut is prep's own order, so it gets the points that matter
 // first: the original mesh decimated (quadric, locked to the received set) reaches 0.0153% on the
 // lossy set and 0.0022% on the cut (ratio 6.8), so even that oracle misses the 2× bound here.
 TEST(RebuildEngineQuality, DISABLED_HalfLossIsWithinTwiceTheLosslessCut) {
@@ -230,25 +230,10 @@ TEST(RebuildEngineQuality, RmsGrowsWithLoss) {
   EXPECT_GT(rms.back(), 3 * rms.front());
 }
 
-// DISABLED: fails today on elephant (random order RMS 0.0495% against 0.0239% in stream order);
-// fandisk passes (0.00042% against 0.00054%). Re-enable once the engine is less order-sensitive there.
-// Measured 2026-12-13 (elephant, stream vs random order): rejected 0 vs 2, flip budget exhausted
-// 5 vs 14 insertions, feature fallbacks 2 vs 9 (of 111 feature points), edge splits 68 vs 102:
-// in random order more points land beside (not above) their nearest triangle.
-// Measured later the same day: over shuffle seeds 100-105 random/stream RMS is 2.22 on average
-// (worst 3.01), so seed 99 is typical. Half the error sits in 10 faces of one cluster (near
-// (-0.30, -0.27, -0.05)) whose vertices' normals are 60-141° from the input's: points put into
-// a face of the opposite sheet of a thin part, before its own sheet was refined. A min-angle gate
-// of 10-15° passes (1.13) only because stream order gets worse (0.024% -> 0.039%); the random
-// order's own RMS does not improve. Deferring points far from their nearest face (distance >
-// 0.15-0.5 of its longest edge) until later packets: worse in stream order (0.024% -> 0.050%).
-// Measured 2026-12-14: random 0.0517% against 0.0239%. The random rebuild ends with 28 folds
-// (non-feature edges creasing > 120°; the input has none, stream order 1), each made by one
-// insertion and its flips and never undone; its 15 worst faces hold 75% of the squared error.
-// Stream order without the per-packet Morton sort gives 0.045%, farthest-first within each packet
-// 0.021% (random order 0.042%): the result swings with the order within a packet about as much. Vetoing flips that
-// make a fold halves the folds but worsens elephant Loop² (RMS 0.015% -> 0.027%).
-TEST(RebuildEngineQuality, DISABLED_RandomPermutationIsCloseToStreamOrder) {
+// Passes since 2026-12-14, when crease flips between two bad diagonals had to lower the crease
+// plus 0.35 × the normal variation (flip_criterion.cpp): elephant random 0.0245% against 0.0210%
+// (shuffle seeds 99-105: 1.16-1.34×; before, 0.052% against 0.024%, with 28 folds left).
+TEST(RebuildEngineQuality, RandomPermutationIsCloseToStreamOrder) {
   for (const char* name : {"fandisk", "elephant"}) {
     const Model& m = model(name);
     auto points = received(m.decomposition.stream, 0, 1);

@@ -155,3 +155,22 @@ TEST(FlipCriterion, SliverRemovalNeverDeepensACrease) {
   p.crease_deg = 90;  // a crease this deep is allowed: the sliver goes
   EXPECT_TRUE(flip_criterion(q, p));
 }
+
+TEST(FlipCriterion, CreaseFlipMustNotRoughenTheSurface) {
+  // The ridge quad above inside a surface that continues its current two planes: the flip would
+  // lower the crease from 90° to 37° but bend each of the four sides by 48°.
+  auto q = quad(Point(-3, 0, 0), Point(3, 0, 0), Point(0, 1, 1), Point(0, -1, 1));
+  const Point abc = ((q.b - q.a) % (q.c - q.a)).normalized(), bad = ((q.a - q.b) % (q.d - q.b)).normalized();
+  EXPECT_NEAR(crease_angle_deg(abc, bad), 90, 1e-9);
+  EXPECT_NEAR(crease_angle_deg((q.d - q.a) % (q.c - q.a), (q.b - q.d) % (q.c - q.d)), 36.87, 0.01);
+  q.outer = {abc, abc, bad, bad};
+  EXPECT_NEAR(normal_variation_deg(q, false), 0, 1e-6);
+  EXPECT_NEAR(normal_variation_deg(q, true), 4 * 47.87, 0.05);
+  EXPECT_EQ(crease_rule(q, 25), FlipDecision::keep);
+  EXPECT_FALSE(flip_criterion(q, params()));
+  // Alone, or where the flip is what makes the crease fine, the crease rule flips.
+  q.outer = {Point(0, 0, 0), Point(0, 0, 0), Point(0, 0, 0), Point(0, 0, 0)};
+  EXPECT_EQ(crease_rule(q, 25), FlipDecision::flip);
+  q.outer = {abc, abc, bad, bad};
+  EXPECT_EQ(crease_rule(q, 40), FlipDecision::flip);
+}
