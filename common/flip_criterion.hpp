@@ -37,6 +37,8 @@ bool flip_is_valid(const FlipQuad& q);
 // flip; fine now and bad after: keep; bad both ways: flip if the flip improves the value;
 // fine both ways: undecided (the next criterion decides).
 FlipDecision area_ratio_rule(const FlipQuad& q, double min_ratio);
+// Bad both ways, the crease rule weighs the crease plus 0.35 × the normal variation, so a
+// flip that eases the crease but bends the quad's sides (toward a fold) is not made.
 FlipDecision crease_rule(const FlipQuad& q, double max_crease_deg);
 FlipDecision normal_variation_rule(const FlipQuad& q, double max_variation_deg);
 // Flip if it raises the smaller minimum angle, but only where the configuration is flat:
