@@ -192,9 +192,10 @@ TEST(RebuildEngineQuality, FandiskKeepsEveryFeatureEdge) {
 // rebuild 35-50% but the cut more (ratio 2.7-3.2) and costs lossless RMS 3-10×;
 // pushing the 2-ring after insertion, gating feature splits by distance: no effect.
 // Measured 2026-12-14, after the crease veto on sliver flips and the roughness rule on crease flips:
-// fandisk 0.0147% against 2 × 0.00616% (ratio 2.4; the veto alone 2.7, seeds 1-6: 2.6-10.7). The cut is prep's own order, so it gets the points that matter
-// first: the original mesh decimated (quadric, locked to the received set) reaches 0.0153% on the
-// lossy set and 0.0022% on the cut (ratio 6.8), so even that oracle misses the 2× bound here.
+// fandisk 0.0147% against 2 × 0.00616% (ratio 2.4; the veto alone 2.7; seeds 1-6: 2.5-9.4).
+// The cut is prep's own order, so it gets the points that matter first: the original mesh
+// decimated (quadric, locked to the received set) reaches 0.0153% on the lossy set and 0.0022%
+// on the cut (ratio 6.8), so even that oracle misses the 2× bound here.
 TEST(RebuildEngineQuality, DISABLED_HalfLossIsWithinTwiceTheLosslessCut) {
   for (const char* name : {"fandisk", "elephant"}) {
     const Model& m = model(name);
