@@ -249,12 +249,13 @@ bool flip_criterion(const FlipQuad& q, const proto::FlipParams& params) {
   const QuadGeometry g(q);
   if (!valid(g)) return false;
   FlipDecision d = area_rule(g, params.area_ratio);
+  if (d == FlipDecision::keep) return false;
+  const FlipDecision crease = crease_rule_of(g, params.crease_deg);
   // "An edge should not be flipped if the resulting crease angle exceeds some threshold": a
   // sliver is removed only if the crease rule does not object. A sliver that stands on a
   // rounded edge, removed, cuts the edge deeper (fandisk Loop²: RMS 2.3% → 0.83%).
-  const FlipDecision crease = crease_rule_of(g, params.crease_deg);
-  if (d == FlipDecision::flip && crease == FlipDecision::keep) return false;
-  if (d == FlipDecision::undecided) d = crease;
+  if (d == FlipDecision::flip) return crease != FlipDecision::keep;
+  d = crease;
   if (d == FlipDecision::undecided) d = variation_rule(g, params.normal_variation_deg);
   if (d == FlipDecision::undecided) d = min_angle_rule_of(g, params.min_angle_max_crease_deg);
   return d == FlipDecision::flip;
