@@ -176,8 +176,64 @@ TEST(RebuildEngineQuality, FandiskKeepsEveryFeatureEdge) {
   EXPECT_EQ(tagged, features);
 }
 
-// DISABLED: fails today on fandisk (50% loss RMS 0.0138% against 2 × 0.00616% for the lossless cut,
-// 12% over); elephant passes (0.128% against 2 × 0.075%). Re-enable once lossy feature lines improve.
+namespace {
+
+// With half the packets lost, RMS at most 2× that of the lossless rebuild cut to as many points
+// (the first N in transmission order).
+void half_loss_within_twice_the_cut(const std::string& name, std::size_t samples = 0) {
+  const Model& m = model(name);
+  const auto& s = m.decomposition.stream;
+  const auto lossy = received(s, 0.5, 42);
+  const auto cut = received(s, 0, 1, lossy.size());
+  const auto q_lossy = rebuild(m, lossy, samples), q_cut = rebuild(m, cut, samples);
+  std::printf("%s 50%% loss: rms %.5f%% vs lossless cut to %zu: %.5f%%\n", name.c_str(), 100 * q_lossy.rms,
+              lossy.size(), 100 * q_cut.rms);
+  EXPECT_LE(q_lossy.rms, 2 * q_cut.rms);
+}
+
+// RMS from 0 to 90% loss in steps of 10% never drops below 0.85× the level before.
+void rms_grows_with_loss(const std::string& name, std::size_t samples) {
+  const Model& m = model(name);
+  const auto& s = m.decomposition.stream;
+  std::vector<double> rms;
+  for (int step = 0; step <= 9; ++step) {
+    // Two seeds per level keep one unlucky drop pattern from making a reversal; at 0% both
+    // seeds receive the same points, so that level is rebuilt once.
+    double sum = 0;
+    int runs = 0;
+    for (unsigned seed : {7u, 8u}) {
+      if (step == 0 && runs > 0) break;
+      sum += rebuild(m, received(s, step / 10.0, seed), samples).rms;
+      ++runs;
+    }
+    rms.push_back(sum / runs);
+    std::printf("%s loss %d%%: rms %.5f%%\n", name.c_str(), step * 10, 100 * rms.back());
+  }
+  for (std::size_t i = 1; i < rms.size(); ++i) EXPECT_GE(rms[i], 0.85 * rms[i - 1]) << "reversal at " << i * 10 << "%";
+  EXPECT_GT(rms.back(), 3 * rms.front());
+}
+
+// A random permutation of every vertex rebuilds to an RMS within 50% of stream order's.
+void random_order_close_to_stream_order(const std::string& name, std::size_t samples = 0) {
+  const Model& m = model(name);
+  auto points = received(m.decomposition.stream, 0, 1);
+  const auto in_order = rebuild(m, points, samples);
+  std::mt19937 rng(99);
+  std::shuffle(points.begin(), points.end(), rng);
+  const auto shuffled = rebuild(m, points, samples);
+  std::printf("%s: stream order rms %.5f%%, random order %.5f%%\n", name.c_str(), 100 * in_order.rms,
+              100 * shuffled.rms);
+  EXPECT_LE(shuffled.rms, 1.5 * in_order.rms);
+  EXPECT_GE(shuffled.rms, 0.5 * in_order.rms);
+}
+
+}  // namespace
+
+TEST(RebuildEngineQuality, HalfLossIsWithinTwiceTheLosslessCutElephant) { half_loss_within_twice_the_cut("elephant"); }
+TEST(RebuildEngineQuality, HalfLossIsWithinTwiceTheLosslessCutBunny00) {
+  half_loss_within_twice_the_cut("bunny00", 100000);
+}
+// DISABLED: fails on fandisk (elephant and bunny00 pass, above). Re-enable once it passes.
 // Measured 2026-12-13 (engine stats, fandisk): lossy 2820 inserted, 0 rejected, 0 budget exhaustions,
 // 255 of 255 feature points split a feature edge (no fallback); the cut: 348 of 348. So neither
 // budget, rejection nor feature fallback explains it: the lossy set has fewer feature points and
@@ -196,56 +252,29 @@ TEST(RebuildEngineQuality, FandiskKeepsEveryFeatureEdge) {
 // The cut is prep's own order, so it gets the points that matter first: the original mesh
 // decimated (quadric, locked to the received set) reaches 0.0153% on the lossy set and 0.0022%
 // on the cut (ratio 6.8), so even that oracle misses the 2× bound here.
-TEST(RebuildEngineQuality, DISABLED_HalfLossIsWithinTwiceTheLosslessCut) {
-  for (const char* name : {"fandisk", "elephant"}) {
-    const Model& m = model(name);
-    const auto& s = m.decomposition.stream;
-    const auto lossy = received(s, 0.5, 42);
-    const auto cut = received(s, 0, 1, lossy.size());
-    const auto q_lossy = rebuild(m, lossy), q_cut = rebuild(m, cut);
-    std::printf("%s 50%% loss: rms %.5f%% vs lossless cut to %zu: %.5f%%\n", name, 100 * q_lossy.rms, lossy.size(),
-                100 * q_cut.rms);
-    EXPECT_LE(q_lossy.rms, 2 * q_cut.rms) << name;
-  }
+TEST(RebuildEngineQuality, DISABLED_HalfLossIsWithinTwiceTheLosslessCutFandisk) {
+  half_loss_within_twice_the_cut("fandisk");
 }
 
-TEST(RebuildEngineQuality, RmsGrowsWithLoss) {
-  const Model& m = model("elephant");
-  const auto& s = m.decomposition.stream;
-  std::vector<double> rms;
-  for (int step = 0; step <= 9; ++step) {
-    // Two seeds per level keep one unlucky drop pattern from making a reversal; at 0% both
-    // seeds receive the same points, so that level is rebuilt once. 50k samples per direction
-    // (the metric's default for elephant) give 9+ per face, plenty for an RMS.
-    double sum = 0;
-    int runs = 0;
-    for (unsigned seed : {7u, 8u}) {
-      if (step == 0 && runs > 0) break;
-      sum += rebuild(m, received(s, step / 10.0, seed), 50000).rms;
-      ++runs;
-    }
-    rms.push_back(sum / runs);
-    std::printf("loss %d%%: rms %.5f%%\n", step * 10, 100 * rms.back());
-  }
-  for (std::size_t i = 1; i < rms.size(); ++i) EXPECT_GE(rms[i], 0.85 * rms[i - 1]) << "reversal at " << i * 10 << "%";
-  EXPECT_GT(rms.back(), 3 * rms.front());
-}
+// 50k samples per direction give elephant 9+ per face, plenty for an RMS.
+TEST(RebuildEngineQuality, RmsGrowsWithLossElephant) { rms_grows_with_loss("elephant", 50000); }
+TEST(RebuildEngineQuality, RmsGrowsWithLossFandisk) { rms_grows_with_loss("fandisk", 50000); }
+TEST(RebuildEngineQuality, RmsGrowsWithLossBunny00) { rms_grows_with_loss("bunny00", 100000); }
 
 // Passes since 2026-12-14, when crease flips between two bad diagonals had to lower the crease
 // plus 0.35 × the normal variation (flip_criterion.cpp): elephant random 0.0245% against 0.0210%
 // (shuffle seeds 99-105: 1.16-1.34×; before, 0.052% against 0.024%, with 28 folds left).
-TEST(RebuildEngineQuality, RandomPermutationIsCloseToStreamOrder) {
-  for (const char* name : {"fandisk", "elephant"}) {
-    const Model& m = model(name);
-    auto points = received(m.decomposition.stream, 0, 1);
-    const auto in_order = rebuild(m, points);
-    std::mt19937 rng(99);
-    std::shuffle(points.begin(), points.end(), rng);
-    const auto shuffled = rebuild(m, points);
-    std::printf("%s: stream order rms %.5f%%, random order %.5f%%\n", name, 100 * in_order.rms, 100 * shuffled.rms);
-    EXPECT_LE(shuffled.rms, 1.5 * in_order.rms) << name;
-    EXPECT_GE(shuffled.rms, 0.5 * in_order.rms) << name;
-  }
+TEST(RebuildEngineQuality, RandomPermutationIsCloseToStreamOrderFandisk) { random_order_close_to_stream_order("fandisk"); }
+TEST(RebuildEngineQuality, RandomPermutationIsCloseToStreamOrderElephant) {
+  random_order_close_to_stream_order("elephant");
+}
+// DISABLED: fails on bunny00, 0.0165% in random order against 0.00039% in stream order (42×).
+// Measured 2026-12-14: the worst faces are fans from a few base vertices to fine points 7% of
+// the diagonal away, near two extremes of the model, (-0.39, 0.43, -0.32) and (-0.25, -0.49, 0.10).
+// Not yet explained; a guess is thin parts, where a fine point that arrives before the coarse
+// ones around it is nearest to the wrong sheet of the base mesh.
+TEST(RebuildEngineQuality, DISABLED_RandomPermutationIsCloseToStreamOrderBunny00) {
+  random_order_close_to_stream_order("bunny00", 100000);
 }
 
 TEST(RebuildEngine, HostilePointsNeverBreakTheMesh) {
