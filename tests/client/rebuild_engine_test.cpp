@@ -269,10 +269,11 @@ TEST(RebuildEngineQuality, RandomPermutationIsCloseToStreamOrderElephant) {
   random_order_close_to_stream_order("elephant");
 }
 // DISABLED: fails on bunny00, 0.0165% in random order against 0.00039% in stream order (42×).
-// Measured 2026-12-14: the worst faces are fans from a few base vertices to fine points 7% of
-// the diagonal away, near two extremes of the model, (-0.39, 0.43, -0.32) and (-0.25, -0.49, 0.10).
-// Not yet explained; a guess is thin parts, where a fine point that arrives before the coarse
-// ones around it is nearest to the wrong sheet of the base mesh.
+// Measured 2026-12-14: the worst faces are fins. Base vertex 341, at (-0.31, 0.36, -0.37), keeps
+// five faces to a row of fine points 0.11 away (7% of the diagonal; the reference's longest edge
+// there is 0.023) whose normals stand 60-90° off the surface's. Flipping a fin edge would join
+// two neighbours on the nearly straight row, a sliver the criterion refuses, so the fin stays.
+// There are two more such places; 18 edges crease past 90° (none in stream order).
 TEST(RebuildEngineQuality, DISABLED_RandomPermutationIsCloseToStreamOrderBunny00) {
   random_order_close_to_stream_order("bunny00", 100000);
 }
