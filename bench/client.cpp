@@ -19,10 +19,10 @@
 #include <thread>
 #include <vector>
 
-#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "bench/support/loop_subdivided.hpp"
 #include "common/mesh_io.hpp"
 #include "proto/datagram.hpp"
 #include "proto/packetizer.hpp"
@@ -73,12 +73,7 @@ meshcast::proto::Stream large_stream(const std::string& data, const fs::path& ca
     std::fprintf(stderr, "%s\n", loaded.error.c_str());
     std::exit(2);
   }
-  Mesh big = std::move(loaded.mesh);
-  OpenMesh::Subdivider::Uniform::LoopT<Mesh, double> loop;
-  loop.attach(big);
-  loop(3);
-  loop.detach();
-  big.update_face_normals();
+  const Mesh big = meshcast::bench::loop_subdivided(std::move(loaded.mesh), 3);
   std::printf("prepared armadillo.off x Loop^3: %zu vertices, %zu faces ... ", big.n_vertices(), big.n_faces());
   std::fflush(stdout);
   meshcast::server::DecomposeOptions options;

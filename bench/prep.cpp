@@ -11,9 +11,9 @@
 
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
-#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
 #include <spdlog/spdlog.h>
 
+#include "bench/support/loop_subdivided.hpp"
 #include "common/mesh_io.hpp"
 #include "server/decompose/decomposer.hpp"
 
@@ -84,12 +84,7 @@ int main(int argc, char** argv) {
     // Large inputs: Loop subdivision of real models, as DESIGN.md asks: armadillo (26k -> 1.66M
     // vertices, smooth) and man (17k -> 1.12M, with creases and locked vertices).
     for (const char* name : {"armadillo.off", "man.off"}) {
-      Mesh big = load(data + "/" + name);
-      OpenMesh::Subdivider::Uniform::LoopT<Mesh, double> loop;
-      loop.attach(big);
-      loop(3);
-      loop.detach();
-      big.update_face_normals();
+      const Mesh big = meshcast::bench::loop_subdivided(load(data + "/" + name), 3);
       rows.push_back(measure(std::string(name) + " x Loop^3", big));
     }
   }

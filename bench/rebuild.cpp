@@ -10,7 +10,6 @@
 #include <malloc.h>
 #include <time.h>
 
-#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -18,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/support/loop_subdivided.hpp"
 #include "client/rebuild_engine.hpp"
 #include "common/base_mesh.hpp"
 #include "common/mesh_io.hpp"
@@ -132,16 +132,6 @@ PeerRun run_peer(const proto::Stream& s, const Received& r) {
   return run;
 }
 
-Mesh loop_subdivided(const std::string& path, int levels) {
-  auto load = geometry::read_mesh(path);
-  Mesh mesh = std::move(load.mesh);
-  OpenMesh::Subdivider::Uniform::LoopT<Mesh> loop;
-  loop.attach(mesh);
-  loop(levels);
-  loop.detach();
-  mesh.update_face_normals();
-  return mesh;
-}
 
 }  // namespace
 
@@ -157,7 +147,7 @@ int main(int argc, char** argv) {
   std::vector<Case> cases;
   if (small)
     for (const char* name : {"elephant", "bunny00"}) cases.push_back({name, geometry::read_mesh(data + "/" + name + ".off").mesh});
-  if (big) cases.push_back({"fandisk-loop4", loop_subdivided(data + "/fandisk.off", 4)});
+  if (big) cases.push_back({"fandisk-loop4", bench::loop_subdivided(geometry::read_mesh(data + "/fandisk.off").mesh, 4)});
 
   std::printf("%-14s %5s %9s %11s %11s %11s %9s %9s %11s %9s %9s %9s %9s\n", "model", "loss", "points", "engine/s",
               "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s", "H engine", "H peer", "RMS eng", "RMS peer");

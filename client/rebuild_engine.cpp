@@ -116,13 +116,14 @@ void RebuildEngine::insert_batch(std::span<const StreamPoint> points) {
   double scale[3];
   for (int a = 0; a < 3; ++a) {
     const double extent = box_.max[a] - box_.min[a];
-    scale[a] = extent > 0 ? 2097151.0 / extent : 0.0;
+    scale[a] = extent > 0 ? double(geometry::kMortonMaxCell) / extent : 0.0;
   }
   for (std::uint32_t i = 0; i < points.size(); ++i) {
     std::uint64_t key = 0;
     for (int a = 0; a < 3; ++a) {
       const double t = (points[i].position[a] - box_.min[a]) * scale[a];
-      const std::uint64_t q = t >= 0 ? (t < 2097151.0 ? static_cast<std::uint64_t>(t) : 2097151u) : 0u;
+      const std::uint64_t q =
+          t >= 0 ? (t < double(geometry::kMortonMaxCell) ? static_cast<std::uint64_t>(t) : geometry::kMortonMaxCell) : 0u;
       key |= geometry::spread_bits(q) << a;
     }
     order_.emplace_back(key, i);

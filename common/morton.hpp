@@ -8,6 +8,8 @@ namespace meshcast::geometry {
 
 // Bits per axis of a 63-bit Morton key.
 constexpr int kMortonBitsPerAxis = 21;
+// The largest cell coordinate on an axis.
+constexpr std::uint64_t kMortonMaxCell = (std::uint64_t{1} << kMortonBitsPerAxis) - 1;
 
 // Spreads the low 21 bits of x to every third bit: key = spread(x) | spread(y) << 1 | spread(z) << 2.
 inline std::uint64_t spread_bits(std::uint64_t x) {

@@ -48,9 +48,15 @@ Decomposition decompose(const Mesh& input, const DecomposeOptions& options, Deco
     throw std::invalid_argument("feature angle must be in [0, 180] degrees");
   if (input.n_vertices() == 0 || input.n_faces() == 0) throw std::invalid_argument("the mesh has no faces");
 
-  Mesh mesh = input;
-  if (mesh.has_vertex_status()) mesh.garbage_collection();
-  mesh = spatially_ordered(mesh);
+  // spatially_ordered wants a garbage-collected mesh; copy the input only if it needs collecting.
+  Mesh mesh;
+  if (input.has_vertex_status()) {
+    Mesh collected = input;
+    collected.garbage_collection();
+    mesh = spatially_ordered(collected);
+  } else {
+    mesh = spatially_ordered(input);
+  }
 
   // Quantize first, so the positions the client receives are the ones the rules were checked on.
   std::vector<std::array<double, 3>> points;

@@ -21,7 +21,7 @@ Mesh spatially_ordered(const Mesh& mesh) {
     hi.maximize(mesh.point(v));
   }
   const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
-  const double scale = extent > 0 ? double((1 << geometry::kMortonBitsPerAxis) - 1) / extent : 0.0;
+  const double scale = extent > 0 ? double(geometry::kMortonMaxCell) / extent : 0.0;
   std::vector<std::uint64_t> code(n);
   for (auto v : mesh.vertices()) {
     std::uint64_t c = 0;
