@@ -1,6 +1,7 @@
 // Guards meshcast-server end to end on loopback multicast: the datagrams of two cycles
 // equal the pure schedule (order, sizes, CRCs, session id), the rate holds, two channels
-// from a config file both arrive, SIGHUP reloads, --drop drops, and bad input exits 2.
+// from a config file both arrive, SIGHUP reloads (a new signing key too), --drop drops, and bad
+// input exits 2.
 #include <poll.h>
 #include <sched.h>
 #include <signal.h>
@@ -26,6 +27,7 @@
 #include <gtest/gtest.h>
 
 #include "common/multicast.hpp"
+#include "common/signing.hpp"
 #include "proto/datagram.hpp"
 #include "proto/stream_file.hpp"
 #include "server/carousel.hpp"
@@ -313,6 +315,44 @@ TEST(ServerLoopbackTest, SighupReloadsAndAChangedModelGetsANewSession) {
   got = receiver.capture_from_cycle_start(expected_second.cycle().size(), expected_second.session_id());
   ASSERT_EQ(got.size(), expected_second.cycle().size()) << daemon.log();
   EXPECT_NE(daemon.log().find("reload failed"), std::string::npos) << daemon.log();
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
+}
+
+// A new key under the same path is a change: the reload must not keep signing with the old one.
+TEST(ServerLoopbackTest, SighupWithANewSigningKeySignsWithIt) {
+  TempDir dir;
+  make_model(dir, "m.mcs", 6, 1000);
+  const auto old_key = common::SigningKey::generate(), new_key = common::SigningKey::generate();
+  const auto secret = (dir / "key").string(), pub = (dir / "key.pub").string();
+  common::save_key_pair(old_key, secret, pub, false);
+  const auto g = group(6) + ":" + std::to_string(port(6));
+  write_text(dir / "server.conf", "[only]\nmodel = \"" + (dir / "m.mcs").string() + "\"\ngroup = \"" + g +
+                                      "\"\ninterface = 127.0.0.1\nrate = 2M\nsign-key = \"" + secret + "\"\n");
+  Receiver receiver(g);
+  Daemon daemon({"--config", (dir / "server.conf").string()}, dir / "server.log");
+  ASSERT_TRUE(daemon.started());
+  auto next_signed_by = [&](const common::SigningKey& key) {
+    const auto d = receiver.receive(2000ms);
+    if (!d || d->bytes.size() <= proto::kSignatureSize) return false;
+    const std::span<const std::uint8_t> bytes(d->bytes);
+    const std::size_t covered = bytes.size() - proto::kSignatureSize;
+    return common::Verifier(key.public_key()).verify(bytes.first(covered), bytes.subspan(covered));
+  };
+  ASSERT_TRUE(next_signed_by(old_key)) << daemon.log();
+
+  common::save_key_pair(new_key, secret, pub, true);
+  daemon.signal(SIGHUP);
+  const auto deadline = Clock::now() + 20s;
+  while (daemon.log().find("reloaded") == std::string::npos && Clock::now() < deadline) {
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_NE(daemon.log().find("reloaded"), std::string::npos) << daemon.log();
+  // Datagrams sent before the swap may still be queued: the new key takes over within a second.
+  bool switched = false;
+  for (int i = 0; i < 2000 && !switched; ++i) switched = next_signed_by(new_key);
+  ASSERT_TRUE(switched) << daemon.log();
+  for (int i = 0; i < 50; ++i) EXPECT_TRUE(next_signed_by(new_key)) << i;
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
 }
