@@ -272,7 +272,8 @@ TEST(RebuildEngineQuality, RandomPermutationIsCloseToStreamOrderElephant) {
 // Measured 2026-12-14: the worst faces are fins. Base vertex 341, at (-0.31, 0.36, -0.37), keeps
 // five faces to a row of fine points 0.11 away (7% of the diagonal; the reference's longest edge
 // there is 0.023) whose normals stand 60-90° off the surface's. Flipping a fin edge would join
-// two neighbours on the nearly straight row, a sliver the criterion refuses, so the fin stays.
+// two neighbours on the nearly straight row (inner angles 155-175°) into a sliver beside a long
+// face, which the area-ratio rule refuses, so the fin stays.
 // There are two more such places; 18 edges crease past 90° (none in stream order).
 TEST(RebuildEngineQuality, DISABLED_RandomPermutationIsCloseToStreamOrderBunny00) {
   random_order_close_to_stream_order("bunny00", 100000);
