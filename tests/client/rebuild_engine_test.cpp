@@ -273,7 +273,8 @@ TEST(RebuildEngineQuality, RandomPermutationIsCloseToStreamOrderElephant) {
 // five faces to a row of fine points 0.11 away (7% of the diagonal; the reference's longest edge
 // there is 0.023) whose normals stand 60-90° off the surface's. Flipping a fin edge would join
 // two neighbours on the nearly straight row (inner angles 155-175°) into a sliver beside a long
-// face: of v341's fin edges, two would fold over and all four fail the area-ratio rule, so the fin stays.
+// face: of four fin edges at v341, two would fold over, the area-ratio rule keeps the third and
+// the normal-variation rule the fourth, so the fin stays.
 // There are two more such places; 18 edges crease past 90° (none in stream order).
 TEST(RebuildEngineQuality, DISABLED_RandomPermutationIsCloseToStreamOrderBunny00) {
   random_order_close_to_stream_order("bunny00", 100000);
