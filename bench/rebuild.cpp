@@ -132,7 +132,6 @@ PeerRun run_peer(const proto::Stream& s, const Received& r) {
   return run;
 }
 
-
 }  // namespace
 
 int main(int argc, char** argv) {

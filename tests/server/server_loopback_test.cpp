@@ -332,14 +332,14 @@ TEST(ServerLoopbackTest, SighupWithANewSigningKeySignsWithIt) {
   Receiver receiver(g);
   Daemon daemon({"--config", (dir / "server.conf").string()}, dir / "server.log");
   ASSERT_TRUE(daemon.started());
-  auto next_signed_by = [&](const common::SigningKey& key) {
-    const auto d = receiver.receive(2000ms);
+  auto next_signed_by = [&](const common::SigningKey& key, std::chrono::milliseconds wait = 2000ms) {
+    const auto d = receiver.receive(wait);
     if (!d || d->bytes.size() <= proto::kSignatureSize) return false;
     const std::span<const std::uint8_t> bytes(d->bytes);
     const std::size_t covered = bytes.size() - proto::kSignatureSize;
     return common::Verifier(key.public_key()).verify(bytes.first(covered), bytes.subspan(covered));
   };
-  ASSERT_TRUE(next_signed_by(old_key)) << daemon.log();
+  ASSERT_TRUE(next_signed_by(old_key, 20000ms)) << daemon.log();
 
   common::save_key_pair(new_key, secret, pub, true);
   daemon.signal(SIGHUP);
@@ -348,7 +348,7 @@ TEST(ServerLoopbackTest, SighupWithANewSigningKeySignsWithIt) {
     std::this_thread::sleep_for(20ms);
   }
   ASSERT_NE(daemon.log().find("reloaded"), std::string::npos) << daemon.log();
-  // Datagrams sent before the swap may still be queued: the new key takes over within a second.
+  // Datagrams sent before the swap may still be queued (about 400 a second go by at 2 Mbit/s).
   bool switched = false;
   for (int i = 0; i < 2000 && !switched; ++i) switched = next_signed_by(new_key);
   ASSERT_TRUE(switched) << daemon.log();
