@@ -90,8 +90,16 @@ def collect_notifications(argv, env, seconds, until, linger=0.0):
                 except socket.timeout:
                     pass
             proc.send_signal(signal.SIGTERM)
-            code = proc.wait(timeout=20)
-            # What it sent on the way out (STOPPING=1) is in the socket's queue.
+            # Keep reading while it stops: sd_notify blocks once the socket's queue is full
+            # (10 datagrams by default), and a reader that only waits would deadlock with it.
+            stop_deadline = time.monotonic() + 20
+            while proc.poll() is None and time.monotonic() < stop_deadline:
+                try:
+                    messages += sock.recv(4096).decode().splitlines()
+                except socket.timeout:
+                    pass
+            code = proc.wait(timeout=1)
+            # What it sent on the way out (STOPPING=1) may still be in the socket's queue.
             sock.settimeout(0)
             try:
                 while True:
