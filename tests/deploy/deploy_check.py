@@ -60,6 +60,19 @@ def check_units(args):
     print(f"units: {', '.join(units)} verify clean under {args.prefix}")
 
 
+def thread_waits(pid):
+    """Where each thread of a stuck process waits (kernel function and state), for the failure message."""
+    waits = []
+    for task in sorted(os.listdir(f"/proc/{pid}/task")):
+        try:
+            wchan = open(f"/proc/{pid}/task/{task}/wchan").read()
+            state = open(f"/proc/{pid}/task/{task}/stat").read().rsplit(")", 1)[1].split()[0]
+            waits.append(f"{task}:{wchan or '-'}({state})")
+        except OSError:
+            pass
+    return ", ".join(waits)
+
+
 def collect_notifications(argv, env, seconds, until, linger=0.0):
     """Runs argv with NOTIFY_SOCKET set until `until(messages)` holds (at most `seconds`),
     listens `linger` seconds more, then SIGTERMs it; returns the messages it sent."""
@@ -98,7 +111,11 @@ def collect_notifications(argv, env, seconds, until, linger=0.0):
                     messages += sock.recv(4096).decode().splitlines()
                 except socket.timeout:
                     pass
-            code = proc.wait(timeout=1)
+            if proc.poll() is None:
+                log.seek(0)
+                fail(f"{argv[0]} still runs 20 s after SIGTERM; it sent {messages}; its threads wait in "
+                     f"{thread_waits(proc.pid)}; its log:\n{log.read()}")
+            code = proc.wait()
             # What it sent on the way out (STOPPING=1) may still be in the socket's queue.
             sock.settimeout(0)
             try:
