@@ -1,6 +1,7 @@
 // bench/rebuild: the rebuild engine's insertions per second and peak memory per vertex on real
 // models and a >= 1M-vertex stream (Loop-subdivided fandisk), beside the floor (bare OpenMesh
-// 1-to-3 splits) and the unhinted peer (CGAL Advancing Front Surface Reconstruction) on the
+// 1-to-3 splits), the kernel (the engine's own splits and flips replayed on bare OpenMesh) and
+// the unhinted peer (CGAL Advancing Front Surface Reconstruction) on the
 // same received points, at 0% and 50% loss. Prints one table with the targets.
 // On a shared, loaded machine single runs vary by 1.5× or more: compare engine/s against the
 // floor columns of the same run, and interleave before/after binaries (2026-12-13, load ~11:
@@ -65,6 +66,13 @@ Received receive(const proto::Stream& s, double loss, unsigned seed) {
   return r;
 }
 
+// Packet by packet, as the client would.
+void feed(client::RebuildEngine& engine, const proto::Stream& s, const Received& r) {
+  const std::size_t per = proto::vertices_per_packet(1200, s.quant_bits);
+  for (std::size_t i = 0; i < r.points.size(); i += per)
+    engine.insert_batch(std::span(r.points).subspan(i, std::min(per, r.points.size() - i)));
+}
+
 struct EngineRun {
   double seconds = 0, bytes_per_vertex = 0, reported_bytes_per_vertex = 0;
   std::size_t inserted = 0;
@@ -74,13 +82,11 @@ struct EngineRun {
 EngineRun run_engine(const proto::Stream& s, const Received& r) {
   const proto::Quantizer q(s.box, s.quant_bits);
   Mesh base = geometry::to_mesh(s.base, q);
-  const std::size_t per = proto::vertices_per_packet(1200, s.quant_bits);
   const std::size_t before = heap_in_use();
   EngineRun run;
   const double t0 = cpu_seconds();
   client::RebuildEngine engine(std::move(base), s.box, s.flip, s.base.positions.size() + s.vertices.size());
-  for (std::size_t i = 0; i < r.points.size(); i += per)
-    engine.insert_batch(std::span(r.points).subspan(i, std::min(per, r.points.size() - i)));
+  feed(engine, s, r);
   run.seconds = cpu_seconds() - t0;
   run.inserted = engine.stats().inserted;
   const double nv = static_cast<double>(engine.mesh().n_vertices());
@@ -104,6 +110,36 @@ double floor_rate(const proto::Stream& s, const Received& r, bool random_order) 
     mesh.split(Mesh::FaceHandle(static_cast<int>(f)), r.points[i].position);
   }
   return static_cast<double>(r.points.size()) / (cpu_seconds() - t0);
+}
+
+// The kernel floor: the engine's own splits and flips, replayed in its order on a bare copy of
+// the base mesh (no location, no criterion, no grid, no normals): what OpenMesh alone costs.
+double kernel_rate(const proto::Stream& s, const Received& r, const Mesh& engine_mesh) {
+  const proto::Quantizer q(s.box, s.quant_bits);
+  std::vector<client::MeshOp> ops;
+  {
+    client::RebuildEngine engine(geometry::to_mesh(s.base, q), s.box, s.flip, s.base.positions.size() + s.vertices.size());
+    engine.record_ops(&ops);
+    feed(engine, s, r);
+  }
+  Mesh mesh = geometry::to_mesh(s.base, q);
+  const std::size_t n = s.base.positions.size() + s.vertices.size();
+  mesh.reserve(n, 3 * n + 16, 2 * n + 16);
+  const double t0 = cpu_seconds();
+  client::replay(ops, mesh);
+  const double seconds = cpu_seconds() - t0;
+  // The replay must have rebuilt the engine's mesh, face for face, or its time means nothing.
+  bool same = mesh.n_faces() == engine_mesh.n_faces();
+  for (std::size_t f = 0; same && f < mesh.n_faces(); ++f)
+    same = geometry::face_corners(mesh, Mesh::FaceHandle(int(f))) == geometry::face_corners(engine_mesh, Mesh::FaceHandle(int(f)));
+  if (!same) {
+    std::fprintf(stderr, "kernel replay did not rebuild the engine's mesh\n");
+    std::exit(1);
+  }
+  const std::size_t inserted = mesh.n_vertices() - s.base.positions.size();
+  std::fprintf(stderr, "  kernel replay: %zu splits, %zu flips (%.2f per split)\n", inserted, ops.size() - inserted,
+               double(ops.size() - inserted) / double(inserted));
+  return static_cast<double>(inserted) / seconds;
 }
 
 struct PeerRun {
@@ -148,8 +184,8 @@ int main(int argc, char** argv) {
     for (const char* name : {"elephant", "bunny00"}) cases.push_back({name, geometry::read_mesh(data + "/" + name + ".off").mesh});
   if (big) cases.push_back({"fandisk-loop4", bench::loop_subdivided(geometry::read_mesh(data + "/fandisk.off").mesh, 4)});
 
-  std::printf("%-14s %5s %9s %11s %11s %11s %9s %9s %11s %9s %9s %9s %9s\n", "model", "loss", "points", "engine/s",
-              "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s", "H engine", "H peer", "RMS eng", "RMS peer");
+  std::printf("%-14s %5s %9s %11s %11s %11s %11s %9s %9s %11s %9s %9s %9s %9s\n", "model", "loss", "points", "engine/s",
+              "kernel/s", "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s", "H engine", "H peer", "RMS eng", "RMS peer");
   for (auto& c : cases) {
     server::DecomposeOptions options;
     options.model_name = c.name;
@@ -170,7 +206,8 @@ int main(int argc, char** argv) {
       const EngineRun engine = run_engine(s, r);
       phase("engine");
       const double floor_random = floor_rate(s, r, true), floor_seq = floor_rate(s, r, false);
-      phase("floors");
+      const double kernel = kernel_rate(s, r, engine.mesh);
+      phase("floors and kernel replay");
       // The peer runs on every model, the 1M stream too (issue 4 asks for it at 0% and 50%);
       // MESHCAST_BENCH_NO_PEER_BIG skips it there for a quick engine-only run.
       const bool with_peer = c.mesh.n_vertices() < 200000 || !std::getenv("MESHCAST_BENCH_NO_PEER_BIG");
@@ -185,8 +222,8 @@ int main(int argc, char** argv) {
       const auto de = geometry::surface_distance(engine.mesh, c.mesh);
       phase("engine's surface distance");
       const double n = static_cast<double>(r.points.size());
-      std::printf("%-14s %4.0f%% %9zu %11.0f %11.0f %11.0f %9.0f %9.0f %11.0f %8.3f%% %8.3f%% %8.4f%% %8.4f%%\n",
-                  c.name.c_str(), 100 * loss, r.points.size(), engine.inserted / engine.seconds, floor_random, floor_seq,
+      std::printf("%-14s %4.0f%% %9zu %11.0f %11.0f %11.0f %11.0f %9.0f %9.0f %11.0f %8.3f%% %8.3f%% %8.4f%% %8.4f%%\n",
+                  c.name.c_str(), 100 * loss, r.points.size(), engine.inserted / engine.seconds, kernel, floor_random, floor_seq,
                   engine.bytes_per_vertex, engine.reported_bytes_per_vertex, with_peer ? n / peer.seconds : 0.0,
                   100 * de.hausdorff, 100 * dp.hausdorff, 100 * de.rms, 100 * dp.rms);
       std::fflush(stdout);
@@ -194,6 +231,7 @@ int main(int argc, char** argv) {
   }
   std::printf("\ntargets: engine >= 1,000,000 insertions/s on the 1M stream; <= 300 B/vertex (engine heap / final vertices);\n"
               "         engine/s >= 10x peer/s; at 50%% loss, H and RMS of the engine <= the peer's on the same points.\n"
-              "floor: bare OpenMesh 1-to-3 splits of the base mesh (random / sequential face), no location, no flips.\n");
+              "floor: bare OpenMesh 1-to-3 splits of the base mesh (random / sequential face), no location, no flips.\n"
+              "kernel: the engine's own splits and flips replayed on bare OpenMesh (no location, criterion or grid).\n");
   return 0;
 }

@@ -50,6 +50,16 @@ proto::Box grid_box(const proto::Box& box, const Mesh& mesh) {
 
 }  // namespace
 
+void replay(std::span<const MeshOp> ops, Mesh& mesh) {
+  for (const auto& op : ops) {
+    switch (op.kind) {
+      case MeshOp::Kind::face_split: mesh.split(Mesh::FaceHandle(op.handle), mesh.add_vertex(op.point)); break;
+      case MeshOp::Kind::edge_split: mesh.split_edge(Mesh::EdgeHandle(op.handle), mesh.add_vertex(op.point)); break;
+      case MeshOp::Kind::flip: mesh.flip(Mesh::EdgeHandle(op.handle)); break;
+    }
+  }
+}
+
 RebuildEngine::RebuildEngine(Mesh base, const proto::Box& box, const proto::FlipParams& params,
                              std::size_t expected_vertices, std::optional<RegionOfInterest> roi)
     : mesh_(std::move(base)), box_(box), params_(params), roi_(roi) {
@@ -190,6 +200,7 @@ bool RebuildEngine::try_face_split(Mesh::FaceHandle f, const Point& p) {
       !keeps_orientation(parent, c, a, p))
     return false;
   touch(f, true);
+  if (ops_) ops_->push_back({MeshOp::Kind::face_split, f.idx(), p});
   const auto vh = mesh_.add_vertex(p);
   mesh_.split(f, vh);
   attach_new_vertex(vh);
@@ -215,6 +226,7 @@ bool RebuildEngine::try_edge_split(Mesh::EdgeHandle e, const Point& p) {
   const auto va = mesh_.from_vertex_handle(h0), vb = mesh_.to_vertex_handle(h0);
   for (auto h : {h0, h1})
     if (!mesh_.is_boundary(h)) touch(mesh_.face_handle(h), true);
+  if (ops_) ops_->push_back({MeshOp::Kind::edge_split, e.idx(), p});
   const auto vh = mesh_.add_vertex(p);
   mesh_.split_edge(e, vh);
   // Both halves inherit the tag; the new spokes never carry one.
@@ -273,6 +285,7 @@ void RebuildEngine::restore_normal_form() {
     const auto f0 = mesh_.face_handle(h0), f1 = mesh_.face_handle(h1);
     touch(f0, true);
     touch(f1, true);
+    if (ops_) ops_->push_back({MeshOp::Kind::flip, e.idx(), Point(0, 0, 0)});
     mesh_.flip(e);
     set_normal(f0);
     set_normal(f1);

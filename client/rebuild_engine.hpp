@@ -35,6 +35,17 @@ struct EngineStats {
   std::size_t edge_splits = 0;     // normal vertices that split a non-feature edge (closest point on an edge)
 };
 
+// One topological change as the engine made it on OpenMesh; see RebuildEngine::record_ops.
+struct MeshOp {
+  enum class Kind : std::uint8_t { face_split, edge_split, flip };
+  Kind kind;
+  int handle;              // the face split, or the edge split or flipped
+  geometry::Point point;   // the new vertex, for a split
+};
+
+// Redoes `ops` on `mesh`, a copy of the engine's base mesh: the same mesh, by OpenMesh alone.
+void replay(std::span<const MeshOp> ops, geometry::Mesh& mesh);
+
 struct StreamPoint {
   geometry::Point position;
   bool feature = false;
@@ -76,6 +87,9 @@ class RebuildEngine {
   std::size_t memory_bytes() const;
   std::size_t feature_edge_count() const { return feature_edges_; }
   std::size_t vertex_cap() const { return vertex_cap_; }
+  // From now on, append every split and flip to *log (nullptr: stop). bench/rebuild replays
+  // them on a bare copy of the base mesh to time OpenMesh's share of an insertion.
+  void record_ops(std::vector<MeshOp>* log) { ops_ = log; }
 
  private:
   InsertResult insert_normal(const geometry::Point& p);
@@ -111,6 +125,7 @@ class RebuildEngine {
   };
   std::vector<TouchedFace> touched_;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> order_;
+  std::vector<MeshOp>* ops_ = nullptr;
 };
 
 }  // namespace meshcast::client

@@ -406,3 +406,23 @@ TEST(RebuildEngine, FlipBudgetBoundsTheWork) {
   EXPECT_GT(engine.stats().budget_exhausted, 0u);
   EXPECT_TRUE(mesh_is_valid(engine.mesh()));
 }
+
+// The recorded splits and flips, redone on a bare base mesh, give the engine's mesh face for
+// face: bench_rebuild times OpenMesh's share of an insertion this way.
+TEST(RebuildEngine, RecordedOpsReplayToTheSameMesh) {
+  const Model& m = model("fandisk");
+  const auto& s = m.decomposition.stream;
+  std::vector<client::MeshOp> ops;
+  auto engine = make_engine(s);
+  engine.record_ops(&ops);
+  feed(engine, received(s, 0.3, 5));
+  ASSERT_GT(engine.stats().flips, 0u);
+  ASSERT_GT(engine.stats().feature_splits, 0u);
+  EXPECT_EQ(ops.size(), engine.stats().inserted + engine.stats().flips);
+  Mesh mesh = geometry::to_mesh(s.base, proto::Quantizer(s.box, s.quant_bits));
+  client::replay(ops, mesh);
+  ASSERT_EQ(mesh.n_faces(), engine.mesh().n_faces());
+  ASSERT_EQ(mesh.n_vertices(), engine.mesh().n_vertices());
+  for (auto f : mesh.faces()) EXPECT_EQ(geometry::face_corners(mesh, f), geometry::face_corners(engine.mesh(), f));
+  for (auto v : mesh.vertices()) EXPECT_EQ(mesh.point(v), engine.mesh().point(v));
+}
