@@ -1,4 +1,4 @@
-// A thin wrapper over libsystemd's sd_notify for Type=notify services: readiness,
+// sd_notify for Type=notify services, never blocking the caller: readiness,
 // status lines and watchdog pings. Outside systemd (no NOTIFY_SOCKET) all are no-ops.
 #pragma once
 
