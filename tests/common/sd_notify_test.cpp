@@ -1,3 +1,4 @@
+// Guards sd_notify: one datagram per message to a path or abstract NOTIFY_SOCKET, never blocking on a full queue, a no-op without a manager.
 #include "common/sd_notify.hpp"
 
 #include <gtest/gtest.h>
