@@ -165,7 +165,9 @@ void ServerDaemon::apply(ServerConfig config, std::vector<Broadcast> broadcasts)
 void ServerDaemon::do_status() {
   status_timer_.expires_after(kStatusInterval);
   status_timer_.async_wait([this](const std::error_code& ec) {
-    if (ec) return;
+    // stopping_ too: a wait that completed before SIGTERM cancelled it still runs, with no
+    // error, and re-arming then would keep io_.run() from ever returning.
+    if (ec || stopping_) return;
     const auto now = std::chrono::steady_clock::now();
     const double seconds = std::chrono::duration<double>(now - last_status_).count();
     std::uint64_t wire = 0;
@@ -202,7 +204,7 @@ void ServerDaemon::do_watchdog() {
   common::notify_watchdog();
   watchdog_timer_.expires_after(*interval / 2);
   watchdog_timer_.async_wait([this](const std::error_code& ec) {
-    if (!ec) do_watchdog();
+    if (!ec && !stopping_) do_watchdog();
   });
 }
 

@@ -19,6 +19,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -476,17 +477,24 @@ TEST(ServerLoopbackTest, Ipv6GroupInANetworkNamespace) {
   EXPECT_EQ(WEXITSTATUS(status), 0) << message;
 }
 
+// A datagram socket at `path` standing in for the service manager; -1 if it cannot be bound.
+int bind_notify_socket(const fs::path& path) {
+  const int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::strncpy(address.sun_path, path.c_str(), sizeof address.sun_path - 1);
+  if (fd >= 0 && bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0) return fd;
+  if (fd >= 0) close(fd);
+  return -1;
+}
+
 // READY=1 once sending, STATUS= with the cycle count, WATCHDOG=1 when asked, STOPPING=1.
 TEST(ServerLoopbackTest, NotifiesTheServiceManager) {
   TempDir dir;
   make_model(dir, "model.mcs", 9, 500);
   const auto socket_path = dir / "notify.sock";
-  const int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  const int fd = bind_notify_socket(socket_path);
   ASSERT_GE(fd, 0);
-  sockaddr_un address{};
-  address.sun_family = AF_UNIX;
-  std::strncpy(address.sun_path, socket_path.c_str(), sizeof address.sun_path - 1);
-  ASSERT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
   const auto g = group(7) + ":" + std::to_string(port(7));
   Daemon daemon({"--model", (dir / "model.mcs").string(), "--group", g, "--interface", "127.0.0.1", "--rate", "1M"},
                 dir / "server.log", {"NOTIFY_SOCKET=" + socket_path.string(), "WATCHDOG_USEC=200000"});
@@ -521,4 +529,35 @@ TEST(ServerLoopbackTest, NotifiesTheServiceManager) {
   EXPECT_NE(status.find("bit/s"), std::string::npos) << status;
   EXPECT_GT(seen["STOPPING=1"], 0) << daemon.log();
   EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
+}
+
+// SIGTERM must stop the server whenever it lands. A timer wait that had completed when the
+// signal handler cancelled it still ran, re-armed itself and kept the daemon up for good:
+// with the watchdog ticking every 10 µs, 19 of 30 runs hung before the fix. The manager here
+// never reads after READY=1, so the notifications also meet a full queue (they must not block).
+TEST(ServerLoopbackTest, SigtermStopsItWhileTimersFire) {
+  TempDir dir;
+  make_model(dir, "model.mcs", 11, 500);
+  const auto g = group(8) + ":" + std::to_string(port(8));
+  std::mt19937 rng(3);
+  for (int run = 0; run < 10; ++run) {
+    const auto socket_path = dir / ("notify" + std::to_string(run) + ".sock");
+    const int fd = bind_notify_socket(socket_path);
+    ASSERT_GE(fd, 0);
+    Daemon daemon({"--model", (dir / "model.mcs").string(), "--group", g, "--interface", "127.0.0.1", "--rate", "1M"},
+                  dir / "server.log", {"NOTIFY_SOCKET=" + socket_path.string(), "WATCHDOG_USEC=20"});
+    ASSERT_TRUE(daemon.started());
+    pollfd p{fd, POLLIN, 0};
+    char buffer[64];
+    const bool ready = poll(&p, 1, 20000) == 1 && recv(fd, buffer, sizeof buffer, 0) == 7 &&
+                       std::string(buffer, 7) == "READY=1";
+    if (ready) {
+      std::this_thread::sleep_for(std::chrono::microseconds(rng() % 50000));
+      daemon.signal(SIGTERM);
+    }
+    const auto code = ready ? daemon.wait(10s) : std::nullopt;
+    close(fd);
+    ASSERT_TRUE(ready) << daemon.log();
+    ASSERT_EQ(code, 0) << "run " << run << ": still running 10 s after SIGTERM\n" << daemon.log();
+  }
 }
