@@ -29,7 +29,7 @@ bool has_extension(const std::string& path, const char* ext) {
   return e == ext;
 }
 
-proto::Stream load_stream(const ChannelConfig& config, std::string* origin) {
+proto::Stream load_stream(const ChannelConfig& config, std::string* origin, const std::atomic<bool>* stop) {
   const auto& path = config.model;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw ConfigError("cannot read model " + path + ": no such file");
@@ -50,9 +50,12 @@ proto::Stream load_stream(const ChannelConfig& config, std::string* origin) {
   options.quant_bits = config.quant_bits;
   if (config.feature_angle_deg) options.feature_angle_deg = *config.feature_angle_deg;
   options.model_name = std::filesystem::path(path).stem().string().substr(0, proto::kMaxModelName);
+  options.stop = stop;
   Decomposition decomposition;
   try {
     decomposition = decompose(load.mesh, options);
+  } catch (const DecomposeStopped&) {
+    throw;
   } catch (const std::exception& e) {
     throw ConfigError("cannot prepare model " + path + ": " + e.what());
   }
@@ -71,9 +74,9 @@ std::string seconds(double s) {
 
 }  // namespace
 
-Broadcast prepare_broadcast(const ChannelConfig& config) {
+Broadcast prepare_broadcast(const ChannelConfig& config, const std::atomic<bool>* stop) {
   Broadcast broadcast;
-  const auto stream = load_stream(config, &broadcast.origin);
+  const auto stream = load_stream(config, &broadcast.origin, stop);
   if (stream.base.positions.size() < 3 || stream.base.faces.empty()) {
     throw ConfigError("model " + config.model + " has no base mesh");
   }

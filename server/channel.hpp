@@ -2,6 +2,7 @@
 // (model → Stream → Packetized → Carousel); Channel opens the socket and runs the sender.
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,8 +24,9 @@ struct Broadcast {
 };
 
 // Loads the model (.mcs, or a mesh prepared in memory by the decomposer) and builds
-// the carousel. Throws ConfigError with one line if the model is unusable.
-Broadcast prepare_broadcast(const ChannelConfig& config);
+// the carousel. Throws ConfigError with one line if the model is unusable, and
+// DecomposeStopped if *stop turns true while a mesh is being prepared.
+Broadcast prepare_broadcast(const ChannelConfig& config, const std::atomic<bool>* stop = nullptr);
 
 // The start-up lines of §4: n, m, k, j, packets per cycle, base fragments, cycle and
 // segment time, expected tune-in wait, redundancy (j−1)/k beside the measured extra bytes.

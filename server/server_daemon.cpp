@@ -12,6 +12,7 @@
 #include "common/logging.hpp"
 #include "common/sd_notify.hpp"
 #include "common/units.hpp"
+#include "server/decompose/decomposer.hpp"
 
 namespace meshcast::server {
 namespace {
@@ -61,6 +62,7 @@ int ServerDaemon::run() {
   do_watchdog();
   io_.run();
   if (reload_thread_.joinable()) reload_thread_.join();
+  if (reload_abandoned_) spdlog::info("a reload was still preparing its models: abandoned");
   std::uint64_t datagrams = 0;
   for (const auto& channel : channels_) datagrams += channel->stats().datagrams;
   spdlog::info("stopped after {} datagrams", datagrams);
@@ -99,10 +101,13 @@ void ServerDaemon::start_reload() {
     try {
       auto config = resolve_config(command_line_);
       std::vector<Broadcast> broadcasts;
-      for (const auto& channel_config : config.channels) broadcasts.push_back(prepare_broadcast(channel_config));
+      for (const auto& channel_config : config.channels)
+        broadcasts.push_back(prepare_broadcast(channel_config, &stopping_));
       asio::post(io_, [this, config = std::move(config), broadcasts = std::move(broadcasts)]() mutable {
         apply(std::move(config), std::move(broadcasts));
       });
+    } catch (const DecomposeStopped&) {
+      reload_abandoned_ = true;  // the daemon is stopping: nothing to apply
     } catch (const std::exception& e) {
       std::string what = e.what();
       asio::post(io_, [this, what] {

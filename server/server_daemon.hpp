@@ -41,7 +41,9 @@ class ServerDaemon {
   std::vector<std::unique_ptr<Channel>> channels_;
   std::thread reload_thread_;
   std::atomic<bool> reloading_{false};
-  bool stopping_ = false;
+  // Set by SIGTERM/SIGINT on the io thread; a reload that is preparing a mesh reads it too.
+  std::atomic<bool> stopping_{false};
+  bool reload_abandoned_ = false;  // written by the reload thread, read after joining it
   // For the rate over the last status interval.
   std::uint64_t last_wire_bytes_ = 0;
   std::chrono::steady_clock::time_point last_status_;

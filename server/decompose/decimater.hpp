@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <vector>
 
@@ -40,8 +41,11 @@ class RecheckingDecimaterT : public OpenMesh::Decimater::BaseDecimaterT<MeshT> {
   // The module that gives the priority (the decimater's non-binary one), to pre-sort targets.
   void set_priority_module(Module* module) { priority_module_ = module; }
 
-  // Collapses until at most `n_faces` faces are left or no legal collapse remains.
+  // Collapses until at most `n_faces` faces are left, no legal collapse remains, or *stop
+  // (checked every 4096 heap pops) is true; stopped() says which.
   std::size_t decimate_to_faces(std::size_t n_faces);
+  void set_stop(const std::atomic<bool>* stop) { stop_ = stop; }
+  bool stopped() const { return stopped_; }
 
   const std::vector<Removal>& removals() const { return removals_; }
   bool stopped_early() const { return stopped_early_; }
@@ -68,6 +72,8 @@ class RecheckingDecimaterT : public OpenMesh::Decimater::BaseDecimaterT<MeshT> {
   std::vector<std::pair<float, HalfedgeHandle>> candidates_;
   std::vector<Removal> removals_;
   bool stopped_early_ = false;
+  const std::atomic<bool>* stop_ = nullptr;
+  bool stopped_ = false;
 };
 
 // BaseDecimaterT::is_collapse_legal, test for test, with TriConnectivity::is_collapse_ok done
@@ -150,6 +156,7 @@ void RecheckingDecimaterT<MeshT>::heap_vertex(VertexHeap& heap, VertexHandle v) 
 template <class MeshT>
 std::size_t RecheckingDecimaterT<MeshT>::decimate_to_faces(std::size_t n_faces) {
   stopped_early_ = false;
+  stopped_ = false;
   if (!this->is_initialized()) return 0;
   std::size_t faces = 0;
   for (auto f : mesh_.faces())
@@ -163,7 +170,11 @@ std::size_t RecheckingDecimaterT<MeshT>::decimate_to_faces(std::size_t n_faces) 
 
   std::vector<VertexHandle> support;
   std::size_t collapses = 0;
-  while (!heap.empty() && faces > n_faces) {
+  for (std::size_t pops = 1; !heap.empty() && faces > n_faces; ++pops) {
+    if (stop_ && pops % 4096 == 0 && stop_->load(std::memory_order_relaxed)) {
+      stopped_ = true;
+      return collapses;
+    }
     const VertexHandle v(heap.front());
     heap.pop_front();
     CollapseInfo ci(mesh_, target_[static_cast<std::size_t>(v.idx())]);

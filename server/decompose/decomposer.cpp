@@ -82,6 +82,7 @@ Decomposition decompose(const Mesh& input, const DecomposeOptions& options, Deco
   spdlog::info("features: {} edges ({} boundary), {} paths, {} vertices locked; noise rule dropped {} paths of {} edges",
                features.feature_edges, features.boundary_edges, features.paths, features.locked_vertices,
                features.dropped_paths, features.dropped_edges);
+  if (options.stop && options.stop->load()) throw DecomposeStopped();
   std::vector<char> feature_vertex(mesh.n_vertices(), 0);
   for (auto v : mesh.vertices()) feature_vertex[static_cast<std::size_t>(v.idx())] = mesh.status(v).feature();
   if (trace) {
@@ -119,7 +120,9 @@ Decomposition decompose(const Mesh& input, const DecomposeOptions& options, Deco
     decimater.module(normal_flipping).set_max_normal_deviation(kMaxNormalDeviationDeg);
     decimater.set_priority_module(&decimater.module(quadric));
     if (!decimater.initialize()) throw std::logic_error("decimater modules did not initialize");
+    decimater.set_stop(options.stop);
     decimater.decimate_to_faces(options.base_faces);
+    if (decimater.stopped()) throw DecomposeStopped();
     removals = decimater.removals();
     summary.stopped_early = decimater.stopped_early();
   }

@@ -3,8 +3,10 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -21,6 +23,13 @@ struct DecomposeOptions {
   std::size_t chunk_size = 0;          // 0: m = base vertex count (the paper)
   std::string model_name;
   proto::FlipParams flip{};
+  // Once *stop is true, decompose throws DecomposeStopped at its next check (every few
+  // thousand collapses): a daemon asked to exit does not wait for a long decimation.
+  const std::atomic<bool>* stop = nullptr;
+};
+
+struct DecomposeStopped : std::runtime_error {
+  DecomposeStopped() : std::runtime_error("stopped before the decomposition was done") {}
 };
 
 struct DecomposeSummary {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -310,6 +311,19 @@ TEST(Decompose, FandiskKeepsAllItsCreases) {
   const meshcast::proto::Quantizer q(d.stream.box, d.stream.quant_bits);
   EXPECT_EQ(feature_paths(meshcast::geometry::to_mesh(d.stream.base, q)).size(), trace.features.paths);
   EXPECT_FALSE(d.summary.stopped_early);
+}
+
+// A raised stop flag ends the decomposition with DecomposeStopped; a lowered one changes nothing.
+TEST(Decompose, StopsWhenAsked) {
+  const Mesh input = load("bunny00.off");
+  std::atomic<bool> stop{true};
+  DecomposeOptions options;
+  options.stop = &stop;
+  EXPECT_THROW(decompose(input, options), DecomposeStopped);
+  stop = false;
+  const auto stream = meshcast::proto::encode_stream_file(decompose(input, options).stream);
+  options.stop = nullptr;
+  EXPECT_EQ(stream, meshcast::proto::encode_stream_file(decompose(input, options).stream));
 }
 
 TEST(Decompose, IsDeterministic) {

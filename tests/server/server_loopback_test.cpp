@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 
@@ -560,4 +561,44 @@ TEST(ServerLoopbackTest, SigtermStopsItWhileTimersFire) {
     ASSERT_TRUE(ready) << daemon.log();
     ASSERT_EQ(code, 0) << "run " << run << ": still running 10 s after SIGTERM\n" << daemon.log();
   }
+}
+
+// An n × n grid over a gentle wave, as an OFF file: a mesh the server has to decimate.
+void write_wave_off(const fs::path& path, int n) {
+  std::ofstream out(path);
+  out << "OFF\n" << n * n << " " << 2 * (n - 1) * (n - 1) << " 0\n";
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double x = double(i) / (n - 1), y = double(j) / (n - 1);
+      out << x << " " << y << " " << 0.05 * std::sin(7 * x) * std::cos(5 * y) << "\n";
+    }
+  for (int i = 0; i + 1 < n; ++i)
+    for (int j = 0; j + 1 < n; ++j) {
+      const int a = i * n + j, b = a + 1, c = a + n, d = c + 1;
+      out << "3 " << a << " " << c << " " << b << "\n3 " << b << " " << c << " " << d << "\n";
+    }
+}
+
+// SIGTERM while a SIGHUP reload is still decimating a new mesh: the daemon stops without
+// waiting for the decimation (seconds here, a minute for a 1M-vertex model) and says so.
+TEST(ServerLoopbackTest, SigtermDuringAReloadAbandonsIt) {
+  TempDir dir;
+  write_wave_off(dir / "model.off", 20);
+  const auto g = group(9) + ":" + std::to_string(port(9));
+  Daemon daemon({"--model", (dir / "model.off").string(), "--group", g, "--interface", "127.0.0.1", "--rate", "1M"},
+                dir / "server.log");
+  ASSERT_TRUE(daemon.started());
+  auto wait_for_log = [&](const std::string& text) {
+    const auto deadline = Clock::now() + 30s;
+    while (daemon.log().find(text) == std::string::npos && Clock::now() < deadline) std::this_thread::sleep_for(5ms);
+    return daemon.log().find(text) != std::string::npos;
+  };
+  ASSERT_TRUE(wait_for_log("sending on 1 channel")) << daemon.log();
+  write_wave_off(dir / "model.off", 300);  // 90,000 vertices: seconds of decimation
+  daemon.signal(SIGHUP);
+  ASSERT_TRUE(wait_for_log("SIGHUP: reloading")) << daemon.log();
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(60s), 0) << daemon.log();
+  EXPECT_NE(daemon.log().find("abandoned"), std::string::npos) << daemon.log();
+  EXPECT_EQ(daemon.log().find("reloaded"), std::string::npos) << daemon.log();
 }
