@@ -315,7 +315,7 @@ TEST(Decompose, FandiskKeepsAllItsCreases) {
 
 // A raised stop flag ends the decomposition with DecomposeStopped; a lowered one changes nothing.
 TEST(Decompose, StopsWhenAsked) {
-  const Mesh input = load("bunny00.off");
+  const Mesh input = load("elephant.off");
   std::atomic<bool> stop{true};
   DecomposeOptions options;
   options.stop = &stop;
