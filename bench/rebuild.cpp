@@ -118,6 +118,7 @@ double kernel_rate(const proto::Stream& s, const Received& r, const Mesh& engine
   const proto::Quantizer q(s.box, s.quant_bits);
   std::vector<client::MeshOp> ops;
   {
+    // A run of its own: logging in the timed run would add the log to its heap and its time.
     client::RebuildEngine engine(geometry::to_mesh(s.base, q), s.box, s.flip, s.base.positions.size() + s.vertices.size());
     engine.record_ops(&ops);
     feed(engine, s, r);

@@ -103,8 +103,8 @@ def collect_notifications(argv, env, seconds, until, linger=0.0):
                 except socket.timeout:
                     pass
             proc.send_signal(signal.SIGTERM)
-            # Keep reading while it stops: sd_notify blocks once the socket's queue is full
-            # (10 datagrams by default), and a reader that only waits would deadlock with it.
+            # Keep reading while it stops, so what it sends on the way out never meets a full
+            # queue (libsystemd's sd_notify would block there; the daemons' own sender drops).
             stop_deadline = time.monotonic() + 20
             while proc.poll() is None and time.monotonic() < stop_deadline:
                 try:
