@@ -1,7 +1,8 @@
 // bench_signing: what Ed25519 signatures cost (issue 9). Prints the bytes a signature costs
 // per packet and per vertex beside the unsigned figure, signatures verified per second on
 // one core, and the highest stream rate a verifying client's session sustains, measured
-// beside the same session push without verification in the same run.
+// beside the same session push without verification in the same run: on the first cycle
+// (every datagram new) and on later ones (every datagram a copy, answered unverified).
 #include <sched.h>
 
 #include <algorithm>
@@ -110,6 +111,21 @@ double push_rate(const std::vector<std::vector<std::uint8_t>>& cycle, const clie
   return static_cast<double>(pushed) / seconds_since(start);
 }
 
+// One session takes the cycle once, untimed; then it is pushed again for at least `seconds`,
+// all copies. Returns datagrams per second.
+double copies_rate(const std::vector<std::vector<std::uint8_t>>& cycle, const client::SessionOptions& options,
+                   double seconds) {
+  client::Session session(options);
+  for (const auto& d : cycle) session.push(d);
+  std::uint64_t pushed = 0;
+  const auto start = Clock::now();
+  do {
+    for (const auto& d : cycle) session.push(d);
+    pushed += cycle.size();
+  } while (seconds_since(start) < seconds);
+  return static_cast<double>(pushed) / seconds_since(start);
+}
+
 void print_stream_rate() {
   const auto stream = synthetic_stream(400'000);
   const auto key = common::SigningKey::generate();
@@ -126,10 +142,12 @@ void print_stream_rate() {
   verifying.verifier = std::make_shared<const common::Verifier>(key.public_key());
   std::uint64_t accepted_plain = 0, accepted_verifying = 0;
   // Interleaved rounds of at least 0.5 s, best of each, so both see the same machine load.
-  double rate_plain = 0, rate_verifying = 0;
+  double rate_plain = 0, rate_verifying = 0, copies_plain = 0, copies_verifying = 0;
   for (int round = 0; round < 3; ++round) {
     rate_plain = std::max(rate_plain, push_rate(cycle, plain, 0.5, &accepted_plain));
     rate_verifying = std::max(rate_verifying, push_rate(cycle, verifying, 0.5, &accepted_verifying));
+    copies_plain = std::max(copies_plain, copies_rate(cycle, plain, 0.5));
+    copies_verifying = std::max(copies_verifying, copies_rate(cycle, verifying, 0.5));
   }
   auto mbit = [&](double datagrams) { return datagrams * bytes_per_datagram * 8 / 1e6; };
   std::printf("%-26s %12s %16s %10s\n", "", "datagrams/s", "Mbit/s (wire)", "accepted");
@@ -137,9 +155,13 @@ void print_stream_rate() {
               static_cast<unsigned long long>(accepted_plain));
   std::printf("%-26s %12.0f %16.0f %10llu\n", "push with verification", rate_verifying, mbit(rate_verifying),
               static_cast<unsigned long long>(accepted_verifying));
+  std::printf("%-26s %12.0f %16.0f %10s\n", "later cycles, unverified", copies_plain, mbit(copies_plain), "0");
+  std::printf("%-26s %12.0f %16.0f %10s\n", "later cycles, verifying", copies_verifying, mbit(copies_verifying), "0");
   std::printf("verification leaves %.1f%% of the session's throughput; the highest stream rate a verifying client\n"
               "sustains on one core is about %.0f Mbit/s (the session alone; the rebuild runs on another thread)\n",
               100.0 * rate_verifying / rate_plain, mbit(rate_verifying));
+  std::printf("on later cycles, copies are not verified again: %.1f%% of the unverified throughput, %.0f Mbit/s\n",
+              100.0 * copies_verifying / copies_plain, mbit(copies_verifying));
 }
 
 }  // namespace

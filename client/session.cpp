@@ -110,13 +110,21 @@ void Session::count(const Outcome& outcome) {
 Session::Outcome Session::handle(std::span<const std::uint8_t> datagram, Event& event, bool verified) {
   auto frame = proto::unframe(datagram);
   if (!frame) return {Verdict::invalid, frame.error()};
-  // After the CRC (cheap, drops noise) and before anything reads the payload: a datagram
-  // not signed by the key never touches the session's state.
+  const proto::Header& header = frame->header;
+  // After the CRC (cheap, drops noise) and before anything changes: a datagram not signed
+  // by the key never touches the session's state. Every cycle after the first brings
+  // copies, and a signature check costs about a hundred CRCs: a copy of what the session
+  // holds is answered unverified, as the verified path would answer it.
   if (options_.verifier && !verified) {
     if (!frame->is_signed()) return {Verdict::unsigned_datagram};
+    if (holds_already(header, frame->payload)) {
+      // Taken for the loss estimate unverified, or every copy would count as lost: a
+      // forger can skew that one counter and nothing else.
+      track_sequence(header.sequence);
+      return {Verdict::duplicate};
+    }
     if (!options_.verifier->verify(frame->signed_bytes, frame->signature)) return {Verdict::forged};
   }
-  const proto::Header& header = frame->header;
   if (current_ && header.session_id == current_->id) {
     // The current session is alive: a would-be successor was a stranger.
     if (candidate_) drop_pending();
@@ -211,6 +219,23 @@ Session::Outcome Session::handle_current(const proto::Header& header, std::span<
   return outcome;
 }
 
+// Whether handle_current would call this datagram a duplicate, found without changing
+// anything. Never while a would-be successor waits: each datagram of the current session
+// cancels that takeover (handle), so it must be verified.
+bool Session::holds_already(const proto::Header& header, std::span<const std::uint8_t> payload) const {
+  if (!current_ || header.session_id != current_->id || candidate_) return false;
+  if (header.sequence >= current_->announce.packets_per_cycle) return false;
+  if (header.type == proto::PacketType::base) {
+    const auto fragment = proto::decode_base_fragment(payload);
+    return fragment && fragment_fits(*fragment) && fragment_held(*fragment);
+  }
+  if (header.type == proto::PacketType::vertices) {
+    const auto packet = proto::decode_vertex_packet(payload);
+    return packet && check_vertices(*packet).verdict == Verdict::duplicate;
+  }
+  return false;
+}
+
 void Session::track_sequence(std::uint32_t sequence) {
   const std::uint32_t cycle = current_->announce.packets_per_cycle;
   auto& last = current_->last_sequence;
@@ -237,32 +262,18 @@ Session::Outcome Session::on_base(std::span<const std::uint8_t> payload, Event& 
   if (!decoded) return {Verdict::invalid, decoded.error()};
   const proto::BaseFragment& f = *decoded;
   detail::SessionProgress& c = *current_;
-  const proto::Announce& a = c.announce;
-  // A forged fragment that fixed the wrong size would shut out the real ones: after
-  // many disagreements, forget what was collected and start again.
-  auto mismatch_fn = [&] {
-    if (state_ == SessionState::base && ++c.fragment_mismatches > 2ull * a.base_fragments + 8) reset_fragments();
+  if (!fragment_fits(f)) {
+    // A forged fragment that fixed the wrong size would shut out the real ones: after
+    // many disagreements, forget what was collected and start again.
+    if (state_ == SessionState::base && ++c.fragment_mismatches > 2ull * c.announce.base_fragments + 8) {
+      reset_fragments();
+    }
     return Outcome{Verdict::invalid, Error::index_out_of_range, true};
-  };
-  if (f.count != a.base_fragments || f.blob_size != a.base_blob_size || f.index >= f.count) return mismatch_fn();
-  const std::uint64_t size = f.bytes.size();
-  if (size == 0 || f.offset + size > f.blob_size) return mismatch_fn();
-  // Fragments are cut at one fixed size, which every fragment but the last shows by
-  // its own length; the last one is checked against it once it is known.
-  const std::uint32_t last = f.count - 1;
-  if (f.index < last) {
-    if (std::uint64_t{f.index} * size != f.offset) return mismatch_fn();
-    if (c.fragment_size != 0 && c.fragment_size != size) return mismatch_fn();
-  } else {
-    if (f.offset + size != f.blob_size) return mismatch_fn();
-    if (f.count == 1 && f.offset != 0) return mismatch_fn();
-    if (f.count > 1 && (f.offset % last != 0 || size > f.offset / last)) return mismatch_fn();
-    if (c.fragment_size != 0 && std::uint64_t{c.fragment_size} * last != f.offset) return mismatch_fn();
   }
-  if (state_ != SessionState::base) return {Verdict::duplicate};
-  if (c.have_fragment[f.index]) return {Verdict::duplicate};
+  if (fragment_held(f)) return {Verdict::duplicate};
+  const std::uint32_t last = f.count - 1;
   if (f.index < last && c.fragment_size == 0) {
-    c.fragment_size = static_cast<std::uint32_t>(size);
+    c.fragment_size = static_cast<std::uint32_t>(f.bytes.size());
     // A last fragment taken before the size was known must agree with it now.
     if (c.have_fragment[last] && std::uint64_t{c.fragment_size} * last != c.last_offset) {
       c.have_fragment[last] = false;
@@ -270,11 +281,35 @@ Session::Outcome Session::on_base(std::span<const std::uint8_t> payload, Event& 
     }
   }
   if (f.index == last) c.last_offset = f.offset;
-  if (c.blob.empty()) c.blob.assign(a.base_blob_size, 0);
+  if (c.blob.empty()) c.blob.assign(c.announce.base_blob_size, 0);
   std::copy(f.bytes.begin(), f.bytes.end(), c.blob.begin() + f.offset);
   c.have_fragment[f.index] = true;
   if (++c.fragments_held < f.count) return {Verdict::accepted};
   return assemble(event);
+}
+
+// Whether f has the announced layout and agrees with the fragments held.
+bool Session::fragment_fits(const proto::BaseFragment& f) const {
+  const detail::SessionProgress& c = *current_;
+  const proto::Announce& a = c.announce;
+  if (f.count != a.base_fragments || f.blob_size != a.base_blob_size || f.index >= f.count) return false;
+  const std::uint64_t size = f.bytes.size();
+  if (size == 0 || f.offset + size > f.blob_size) return false;
+  // Fragments are cut at one fixed size, which every fragment but the last shows by
+  // its own length; the last one is checked against it once it is known.
+  const std::uint32_t last = f.count - 1;
+  if (f.index < last) {
+    return std::uint64_t{f.index} * size == f.offset && (c.fragment_size == 0 || c.fragment_size == size);
+  }
+  if (f.offset + size != f.blob_size) return false;
+  if (f.count == 1 && f.offset != 0) return false;
+  if (f.count > 1 && (f.offset % last != 0 || size > f.offset / last)) return false;
+  return c.fragment_size == 0 || std::uint64_t{c.fragment_size} * last == f.offset;
+}
+
+// Every fragment counts as held once the base mesh is built.
+bool Session::fragment_held(const proto::BaseFragment& f) const {
+  return state_ != SessionState::base || current_->have_fragment[f.index];
 }
 
 Session::Outcome Session::assemble(Event& event) {
@@ -313,19 +348,9 @@ void Session::reset_fragments() {
 Session::Outcome Session::on_vertices(std::span<const std::uint8_t> payload, Event& event) {
   auto decoded = proto::decode_vertex_packet(payload);
   if (!decoded) return {Verdict::invalid, decoded.error()};
-  detail::SessionProgress& c = *current_;
-  const proto::Announce& a = c.announce;
   const proto::VertexPacket& p = *decoded;
-  const Outcome mismatch{Verdict::invalid, Error::index_out_of_range, true};
-  if (p.quant_bits != a.quant_bits) return {Verdict::invalid, Error::bad_quant_bits, true};
-  if (p.vertices.empty()) return {Verdict::invalid, Error::count_out_of_range, true};
-  if (p.packet_index >= a.vertex_packets || p.chunk_index >= a.chunks) return mismatch;
-  const std::uint64_t end = std::uint64_t{p.first_rank} + p.vertices.size();
-  if (end > a.stream_vertices) return mismatch;
-  // A packet never straddles two chunks.
-  if (p.first_rank / a.chunk_size != p.chunk_index || (end - 1) / a.chunk_size != p.chunk_index) return mismatch;
-  if (c.have_packet[p.packet_index]) return {Verdict::duplicate};
-
+  if (const Outcome checked = check_vertices(p); checked.verdict != Verdict::accepted) return checked;
+  detail::SessionProgress& c = *current_;
   if (state_ == SessionState::base) {
     const std::size_t cost = packet_cost(p);
     if (buffered_bytes() + c.blob.capacity() + cost > options_.buffer_bytes) return {Verdict::dropped};
@@ -337,6 +362,22 @@ Session::Outcome Session::on_vertices(std::span<const std::uint8_t> payload, Eve
   mark(p);
   event.vertices.push_back(std::move(decoded).value());
   finish_if_complete(event);
+  return {Verdict::accepted};
+}
+
+// The packet against the announcement: invalid, a duplicate, or new (accepted).
+Session::Outcome Session::check_vertices(const proto::VertexPacket& p) const {
+  const detail::SessionProgress& c = *current_;
+  const proto::Announce& a = c.announce;
+  const Outcome mismatch{Verdict::invalid, Error::index_out_of_range, true};
+  if (p.quant_bits != a.quant_bits) return {Verdict::invalid, Error::bad_quant_bits, true};
+  if (p.vertices.empty()) return {Verdict::invalid, Error::count_out_of_range, true};
+  if (p.packet_index >= a.vertex_packets || p.chunk_index >= a.chunks) return mismatch;
+  const std::uint64_t end = std::uint64_t{p.first_rank} + p.vertices.size();
+  if (end > a.stream_vertices) return mismatch;
+  // A packet never straddles two chunks.
+  if (p.first_rank / a.chunk_size != p.chunk_index || (end - 1) / a.chunk_size != p.chunk_index) return mismatch;
+  if (c.have_packet[p.packet_index]) return {Verdict::duplicate};
   return {Verdict::accepted};
 }
 

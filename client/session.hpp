@@ -13,6 +13,7 @@
 
 #include "common/signing.hpp"
 #include "proto/announce.hpp"
+#include "proto/base_fragment.hpp"
 #include "proto/datagram.hpp"
 #include "proto/result.hpp"
 #include "proto/types.hpp"
@@ -133,6 +134,10 @@ class Session {
   Outcome on_announce(std::span<const std::uint8_t> payload);
   Outcome on_base(std::span<const std::uint8_t> payload, Event& event);
   Outcome on_vertices(std::span<const std::uint8_t> payload, Event& event);
+  bool holds_already(const proto::Header& header, std::span<const std::uint8_t> payload) const;
+  bool fragment_fits(const proto::BaseFragment& fragment) const;
+  bool fragment_held(const proto::BaseFragment& fragment) const;
+  Outcome check_vertices(const proto::VertexPacket& packet) const;
   Outcome assemble(Event& event);
   void reset_fragments();
   void mark(const proto::VertexPacket& packet);

@@ -215,6 +215,56 @@ TEST(SignedSessionTest, ReplayedSignedDatagramsAreDuplicates) {
   EXPECT_EQ(session.state(), SessionState::complete);
 }
 
+// Every cycle after the first is copies, and a verifying session answers those by their
+// index without checking the signature (the shortcut is seen here by a broken one).
+TEST(SignedSessionTest, CopiesOfHeldPacketsAreDuplicatesWithoutAVerification) {
+  const auto key = common::SigningKey::generate();
+  const auto cycle = cycle_of(grid_stream(), &key);
+  Session session(verifying(key));
+  const auto first = run(session, cycle);
+  ASSERT_TRUE(first.complete);
+  std::size_t copies = 0;
+  for (const auto& d : cycle) {
+    if (proto::unframe(d)->header.type == proto::PacketType::announce) {
+      EXPECT_EQ(session.push(d).verdict, Verdict::accepted);  // verified, as always
+      continue;
+    }
+    Datagram broken = d;
+    broken.back() ^= 1;  // a signature that no longer verifies
+    EXPECT_EQ(session.push(broken).verdict, Verdict::duplicate);
+    ++copies;
+  }
+  EXPECT_GT(copies, 10u);
+  EXPECT_EQ(session.counters().packets_forged, 0u);
+  // Nothing changed, and every copy's sequence kept the loss estimate at zero.
+  EXPECT_EQ(session.state(), SessionState::complete);
+  EXPECT_EQ(session.counters().packets_lost_estimate, 0u);
+  const auto second = run(session, cycle);
+  EXPECT_TRUE(second.vertices.empty());
+  EXPECT_EQ(session.counters().packets_lost_estimate, 0u);
+}
+
+// A datagram of the current session cancels a would-be successor's takeover, so while one
+// waits, copies are verified as before.
+TEST(SignedSessionTest, CopiesAreVerifiedWhileASuccessorWaits) {
+  const auto key = common::SigningKey::generate();
+  auto other = grid_stream();
+  other.model_name = "other";
+  const auto other_cycle = cycle_of(other, &key);
+  const auto cycle = cycle_of(grid_stream(), &key);
+  Session session(verifying(key));
+  run(session, cycle);
+  ASSERT_EQ(session.state(), SessionState::complete);
+  ASSERT_EQ(proto::unframe(other_cycle[0])->header.type, proto::PacketType::announce);
+  EXPECT_EQ(session.push(other_cycle[0]).verdict, Verdict::held);
+  Datagram broken = cycle.back();
+  broken.back() ^= 1;
+  EXPECT_EQ(session.push(broken).verdict, Verdict::forged);
+  EXPECT_EQ(session.push(other_cycle[1]).verdict, Verdict::held);  // the forgery cancelled nothing
+  EXPECT_EQ(session.push(cycle.back()).verdict, Verdict::duplicate);
+  EXPECT_EQ(session.push(other_cycle[2]).verdict, Verdict::other_session);  // the real copy did
+}
+
 TEST(SignedSessionTest, ReplayOfAnOldSessionActsAsARestartAndTheLiveOneWinsBack) {
   const auto key = common::SigningKey::generate();
   auto old_stream = grid_stream();
