@@ -6,6 +6,7 @@
 
 #include <sys/prctl.h>
 
+#include <asio/executor_work_guard.hpp>
 #include <asio/post.hpp>
 #include <spdlog/spdlog.h>
 
@@ -34,11 +35,12 @@ ServerDaemon::ServerDaemon(CommandLine command_line, const ServerConfig& config)
       status_timer_(io_),
       watchdog_timer_(io_) {
   // Everything that can fail comes before the first log line, so bad input is one line.
+  auto broadcasts = prepare_models(config);
+  if (stopping_) return;  // run() says so and returns
   std::vector<std::vector<std::string>> descriptions;
-  for (const auto& channel_config : config.channels) {
-    auto broadcast = prepare_broadcast(channel_config);
-    descriptions.push_back(describe(channel_config, broadcast));
-    channels_.push_back(std::make_unique<Channel>(io_, channel_config, std::move(broadcast)));
+  for (std::size_t i = 0; i < config.channels.size(); ++i) {
+    descriptions.push_back(describe(config.channels[i], broadcasts[i]));
+    channels_.push_back(std::make_unique<Channel>(io_, config.channels[i], std::move(broadcasts[i])));
   }
   for (const auto& lines : descriptions) {
     for (const auto& line : lines) spdlog::info("{}", line);
@@ -49,7 +51,55 @@ ServerDaemon::~ServerDaemon() {
   if (reload_thread_.joinable()) reload_thread_.join();
 }
 
+// A 1M-vertex mesh takes a minute to prepare: a worker does it while this thread waits
+// for SIGTERM or SIGINT, which stops the preparation. A signal that comes once the worker
+// is done waits in the signal set for run().
+std::vector<Broadcast> ServerDaemon::prepare_models(const ServerConfig& config) {
+  std::vector<Broadcast> broadcasts;
+  std::exception_ptr failure;
+  auto busy = asio::make_work_guard(io_);
+  std::thread worker([&] {
+    try {
+      for (const auto& channel_config : config.channels)
+        broadcasts.push_back(prepare_broadcast(channel_config, &stopping_));
+    } catch (const DecomposeStopped&) {
+      // stopping_ is set: nothing to rethrow
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    asio::post(io_, [this, &busy] {
+      busy.reset();
+      signals_.cancel();
+    });
+  });
+  wait_while_preparing();
+  io_.run();
+  io_.restart();
+  worker.join();
+  if (failure) std::rethrow_exception(failure);
+  return broadcasts;
+}
+
+void ServerDaemon::wait_while_preparing() {
+  signals_.async_wait([this](const std::error_code& ec, int signal) {
+    if (ec) return;
+    if (signal == SIGHUP) {
+      spdlog::warn("SIGHUP while preparing the models at start-up: ignored");
+      wait_while_preparing();
+      return;
+    }
+    startup_signal_ = signal;
+    stopping_ = true;
+  });
+}
+
 int ServerDaemon::run() {
+  if (startup_signal_ != 0) {
+    common::notify_stopping();
+    spdlog::info("signal {} while preparing the models: stopped before sending",
+                 startup_signal_ == SIGTERM ? "TERM" : "INT");
+    return 0;
+  }
   // Timers wake within a microsecond rather than Linux's default 50 µs slack: pacing at
   // 200 Mbit/s sends a datagram every 50 µs.
   prctl(PR_SET_TIMERSLACK, 1000UL, 0, 0, 0);

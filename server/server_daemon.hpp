@@ -19,7 +19,8 @@ namespace meshcast::server {
 class ServerDaemon {
  public:
   // Loads every model and opens every socket; throws ConfigError or std::system_error
-  // (one line each) if any fails, before anything is sent.
+  // (one line each) if any fails, before anything is sent. SIGTERM or SIGINT meanwhile
+  // stops it early, and run() then returns at once.
   ServerDaemon(CommandLine command_line, const ServerConfig& config);
   ~ServerDaemon();
 
@@ -27,6 +28,8 @@ class ServerDaemon {
   int run();
 
  private:
+  std::vector<Broadcast> prepare_models(const ServerConfig& config);
+  void wait_while_preparing();
   void do_signal();
   void start_reload();
   void apply(ServerConfig config, std::vector<Broadcast> broadcasts);
@@ -43,6 +46,7 @@ class ServerDaemon {
   std::atomic<bool> reloading_{false};
   // Set by SIGTERM/SIGINT on the io thread; a reload that is preparing a mesh reads it too.
   std::atomic<bool> stopping_{false};
+  int startup_signal_ = 0;          // SIGTERM or SIGINT while prepare_models ran
   bool reload_abandoned_ = false;  // written by the reload thread, read after joining it
   // For the rate over the last status interval.
   std::uint64_t last_wire_bytes_ = 0;

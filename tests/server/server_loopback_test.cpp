@@ -109,6 +109,13 @@ class Daemon {
   }
   bool started() const { return pid_ > 0; }
   void signal(int sig) { kill(pid_, sig); }
+  // Whether the process has a handler for `sig` (SigCgt in /proc/PID/status).
+  bool catches(int sig) const {
+    std::ifstream status("/proc/" + std::to_string(pid_) + "/status");
+    for (std::string line; std::getline(status, line);)
+      if (line.rfind("SigCgt:", 0) == 0) return (std::stoull(line.substr(7), nullptr, 16) >> (sig - 1)) & 1;
+    return false;
+  }
   // The exit code, or nullopt if it has not exited within `timeout`.
   std::optional<int> wait(std::chrono::milliseconds timeout) {
     const auto deadline = Clock::now() + timeout;
@@ -581,6 +588,26 @@ void write_wave_off(const fs::path& path, int n) {
 
 // SIGTERM while a SIGHUP reload is still decimating a new mesh: the daemon stops without
 // waiting for the decimation (seconds here, a minute for a 1M-vertex model) and says so.
+// Before, SIGTERM at start-up waited for the whole preparation: seconds for this grid,
+// a minute for a 1M-vertex mesh.
+TEST(ServerLoopbackTest, SigtermWhilePreparingAtStartupStops) {
+  TempDir dir;
+  write_wave_off(dir / "model.off", 300);  // 90,000 vertices: seconds of decimation
+  const auto g = group(9) + ":" + std::to_string(port(9));
+  Daemon daemon({"--model", (dir / "model.off").string(), "--group", g, "--interface", "127.0.0.1", "--rate", "1M"},
+                dir / "server.log");
+  ASSERT_TRUE(daemon.started());
+  // The daemon's signal set takes SIGTERM over just before the preparation starts.
+  const auto deadline = Clock::now() + 30s;
+  while (!daemon.catches(SIGTERM) && Clock::now() < deadline) std::this_thread::sleep_for(2ms);
+  ASSERT_TRUE(daemon.catches(SIGTERM));
+  daemon.signal(SIGHUP);  // ignored at start-up, with a warning
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(60s), 0) << daemon.log();
+  EXPECT_NE(daemon.log().find("stopped before sending"), std::string::npos) << daemon.log();
+  EXPECT_EQ(daemon.log().find("sending on"), std::string::npos) << daemon.log();
+}
+
 TEST(ServerLoopbackTest, SigtermDuringAReloadAbandonsIt) {
   TempDir dir;
   write_wave_off(dir / "model.off", 20);
