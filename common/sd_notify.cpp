@@ -46,6 +46,10 @@ void notify_status(const std::string& status) { notify("STATUS=" + status); }
 
 void notify_watchdog() { notify("WATCHDOG=1"); }
 
+void notify_extend_timeout(std::chrono::microseconds more) {
+  notify("EXTEND_TIMEOUT_USEC=" + std::to_string(more.count()));
+}
+
 std::optional<std::chrono::microseconds> watchdog_interval() {
   std::uint64_t usec = 0;
   if (sd_watchdog_enabled(0, &usec) <= 0 || usec == 0) return std::nullopt;

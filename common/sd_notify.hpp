@@ -13,6 +13,8 @@ void notify_reloading();
 void notify_stopping();
 void notify_status(const std::string& status);
 void notify_watchdog();
+// Start-up (or stop) may take `more` beyond its timeout, counted from now (systemd >= 236).
+void notify_extend_timeout(std::chrono::microseconds more);
 
 // The watchdog interval the service manager asked for (WatchdogSec=), if any;
 // ping at half of it.

@@ -20,6 +20,11 @@ namespace {
 
 constexpr auto kStatusInterval = std::chrono::seconds(1);
 constexpr int kLogEveryTicks = 60;  // an info line a minute; the rest at debug
+// While the start-up models are prepared (a minute for 1M vertices, longer on a slow
+// machine), the service manager's start timeout (90 s by default) is pushed back by
+// kStartupGrace every kStartupTick, so a long preparation is not killed and restarted.
+constexpr auto kStartupTick = std::chrono::seconds(10);
+constexpr auto kStartupGrace = std::chrono::seconds(30);
 
 std::uint64_t wire_bytes(const Channel& channel) {
   const auto& s = channel.stats();
@@ -70,9 +75,12 @@ std::vector<Broadcast> ServerDaemon::prepare_models(const ServerConfig& config) 
     asio::post(io_, [this, &busy] {
       busy.reset();
       signals_.cancel();
+      status_timer_.cancel();
+      prepared_ = true;
     });
   });
   wait_while_preparing();
+  extend_start_timeout();
   io_.run();
   io_.restart();
   worker.join();
@@ -90,6 +98,16 @@ void ServerDaemon::wait_while_preparing() {
     }
     startup_signal_ = signal;
     stopping_ = true;
+  });
+}
+
+void ServerDaemon::extend_start_timeout() {
+  common::notify_extend_timeout(kStartupGrace);
+  common::notify_status("preparing the models");
+  status_timer_.expires_after(kStartupTick);
+  status_timer_.async_wait([this](const std::error_code& ec) {
+    // prepared_ too: a wait already completed when it was cancelled still runs, unerrored.
+    if (!ec && !prepared_) extend_start_timeout();
   });
 }
 

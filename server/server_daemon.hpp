@@ -30,6 +30,7 @@ class ServerDaemon {
  private:
   std::vector<Broadcast> prepare_models(const ServerConfig& config);
   void wait_while_preparing();
+  void extend_start_timeout();
   void do_signal();
   void start_reload();
   void apply(ServerConfig config, std::vector<Broadcast> broadcasts);
@@ -47,6 +48,7 @@ class ServerDaemon {
   // Set by SIGTERM/SIGINT on the io thread; a reload that is preparing a mesh reads it too.
   std::atomic<bool> stopping_{false};
   int startup_signal_ = 0;          // SIGTERM or SIGINT while prepare_models ran
+  bool prepared_ = false;           // prepare_models' worker is done (io thread only)
   bool reload_abandoned_ = false;  // written by the reload thread, read after joining it
   // For the rate over the last status interval.
   std::uint64_t last_wire_bytes_ = 0;

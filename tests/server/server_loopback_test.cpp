@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -555,10 +556,13 @@ TEST(ServerLoopbackTest, SigtermStopsItWhileTimersFire) {
     Daemon daemon({"--model", (dir / "model.mcs").string(), "--group", g, "--interface", "127.0.0.1", "--rate", "1M"},
                   dir / "server.log", {"NOTIFY_SOCKET=" + socket_path.string(), "WATCHDOG_USEC=20"});
     ASSERT_TRUE(daemon.started());
-    pollfd p{fd, POLLIN, 0};
-    char buffer[64];
-    const bool ready = poll(&p, 1, 20000) == 1 && recv(fd, buffer, sizeof buffer, 0) == 7 &&
-                       std::string(buffer, 7) == "READY=1";
+    // The notifications of the start-up come first (the start timeout, the status).
+    bool ready = false;
+    for (pollfd p{fd, POLLIN, 0}; !ready && poll(&p, 1, 20000) == 1;) {
+      char buffer[64];
+      const auto n = recv(fd, buffer, sizeof buffer, 0);
+      ready = n == 7 && std::string(buffer, 7) == "READY=1";
+    }
     if (ready) {
       std::this_thread::sleep_for(std::chrono::microseconds(rng() % 50000));
       daemon.signal(SIGTERM);
@@ -586,8 +590,6 @@ void write_wave_off(const fs::path& path, int n) {
     }
 }
 
-// SIGTERM while a SIGHUP reload is still decimating a new mesh: the daemon stops without
-// waiting for the decimation (seconds here, a minute for a 1M-vertex model) and says so.
 // Before, SIGTERM at start-up waited for the whole preparation: seconds for this grid,
 // a minute for a 1M-vertex mesh.
 TEST(ServerLoopbackTest, SigtermWhilePreparingAtStartupStops) {
@@ -608,6 +610,8 @@ TEST(ServerLoopbackTest, SigtermWhilePreparingAtStartupStops) {
   EXPECT_EQ(daemon.log().find("sending on"), std::string::npos) << daemon.log();
 }
 
+// SIGTERM while a SIGHUP reload is still decimating a new mesh: the daemon stops without
+// waiting for the decimation (seconds here, a minute for a 1M-vertex model) and says so.
 TEST(ServerLoopbackTest, SigtermDuringAReloadAbandonsIt) {
   TempDir dir;
   write_wave_off(dir / "model.off", 20);
@@ -628,4 +632,34 @@ TEST(ServerLoopbackTest, SigtermDuringAReloadAbandonsIt) {
   EXPECT_EQ(daemon.wait(60s), 0) << daemon.log();
   EXPECT_NE(daemon.log().find("abandoned"), std::string::npos) << daemon.log();
   EXPECT_EQ(daemon.log().find("reloaded"), std::string::npos) << daemon.log();
+}
+
+// A mesh prepared at start-up pushes the manager's start timeout back before READY=1, so a
+// long decimation (a minute for 1M vertices) is not killed as a start that hangs.
+TEST(ServerLoopbackTest, ExtendsTheStartTimeoutWhilePreparing) {
+  TempDir dir;
+  write_wave_off(dir / "model.off", 60);
+  const auto socket_path = dir / "notify.sock";
+  const int fd = bind_notify_socket(socket_path);
+  ASSERT_GE(fd, 0);
+  const auto g = group(7) + ":" + std::to_string(port(7));
+  Daemon daemon({"--model", (dir / "model.off").string(), "--group", g, "--interface", "127.0.0.1", "--rate", "1M"},
+                dir / "server.log", {"NOTIFY_SOCKET=" + socket_path.string()});
+  ASSERT_TRUE(daemon.started());
+  std::vector<std::string> messages;
+  const auto deadline = Clock::now() + 60s;
+  while (Clock::now() < deadline && std::find(messages.begin(), messages.end(), "READY=1") == messages.end()) {
+    pollfd p{fd, POLLIN, 0};
+    if (poll(&p, 1, 500) <= 0) continue;
+    char buffer[1024];
+    const auto n = recv(fd, buffer, sizeof buffer, 0);
+    if (n > 0) messages.emplace_back(buffer, static_cast<std::size_t>(n));
+  }
+  close(fd);
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
+  const auto at = [&](const std::string& m) { return std::find(messages.begin(), messages.end(), m) - messages.begin(); };
+  ASSERT_LT(at("READY=1"), static_cast<long>(messages.size())) << daemon.log();
+  EXPECT_LT(at("EXTEND_TIMEOUT_USEC=30000000"), at("READY=1"));
+  EXPECT_LT(at("STATUS=preparing the models"), at("READY=1"));
 }
