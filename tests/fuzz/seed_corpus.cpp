@@ -1,6 +1,7 @@
 // Writes the fuzzers' seed corpora from real encodings: seed-corpus DIR makes
-// DIR/packet/* (datagrams of every type), DIR/stream_file/* (.mcs files) and DIR/engine/*
-// (vertex batches on each kind of base mesh, in fuzz_engine's input layout).
+// DIR/packet/* (datagrams of every type), DIR/stream_file/* (.mcs files), DIR/engine/*
+// (vertex batches on each kind of base mesh, in fuzz_engine's input layout) and
+// DIR/signed_session/* (records naming fuzz_signed_session's genuine datagrams).
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -67,6 +68,16 @@ int main(int argc, char** argv) {
           frame({PacketType::vertices, flags::signed_packet, 1, 2}, packets.chunks[0][0]));
   }
   write(dir / "stream_file" / "empty", encode_stream_file(testing::make_stream(0)));
+  // fuzz_signed_session: each of its two broadcasts (12 datagrams a cycle) twice, then
+  // again with broken signatures: records [mode][length u16][index u16, byte, byte].
+  fs::create_directories(dir / "signed_session");
+  std::vector<std::uint8_t> signed_seed;
+  for (std::uint16_t first : {0, 12})
+    for (std::uint8_t mode : {0, 0, 1})
+      for (std::uint16_t index = first; index < first + 12; ++index)
+        signed_seed.insert(signed_seed.end(), {mode, 4, 0, static_cast<std::uint8_t>(index),
+                                               static_cast<std::uint8_t>(index >> 8), 9, 1});
+  write(dir / "signed_session" / "cycles-then-broken-copies", signed_seed);
   fs::create_directories(dir / "engine");
   for (std::uint8_t mode : {0, 1, 3, 21})
     for (std::uint8_t preset : {0, 1})
