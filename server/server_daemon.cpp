@@ -93,7 +93,9 @@ void ServerDaemon::wait_while_preparing() {
     if (ec) return;
     if (signal == SIGHUP) {
       spdlog::warn("SIGHUP while preparing the models at start-up: ignored");
-      wait_while_preparing();
+      // Not once prepared_: a wait that had completed when it was cancelled still runs
+      // here, and waiting again would keep the start-up's io_.run() from returning.
+      if (!prepared_) wait_while_preparing();
       return;
     }
     startup_signal_ = signal;
