@@ -5,7 +5,6 @@
 // packet is handed out at most once per session and never before its base mesh.
 #include <cstdint>
 #include <cstdlib>
-#include <set>
 #include <span>
 #include <vector>
 
@@ -13,15 +12,12 @@
 #include "proto/datagram.hpp"
 #include "proto/packetizer.hpp"
 #include "server/carousel.hpp"
+#include "tests/fuzz/session_fuzzing.hpp"
 #include "tests/support/grid_base.hpp"
 
 using namespace meshcast;
 
 namespace {
-
-void check(bool ok) {
-  if (!ok) std::abort();
-}
 
 proto::Stream grid_stream(std::uint32_t side, std::uint32_t vertices, std::uint32_t seed) {
   proto::Stream s;
@@ -93,33 +89,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.buffer_bytes = 256 * 1024;
   options.takeover_datagrams = 8;
   client::Session session(options);
-  std::set<std::uint32_t> delivered;
-  bool have_base = false;
-  std::size_t pos = 0;
-  while (pos + 3 <= size) {
-    const std::uint8_t mode = data[pos];
-    const std::size_t length = std::min<std::size_t>(data[pos + 1] | (data[pos + 2] << 8), size - pos - 3);
-    const auto datagram = make_datagram(mode, std::span(data + pos + 3, length));
-    pos += 3 + length;
-
-    auto event = session.push(datagram);
-    if (event.session_changed) {
-      delivered.clear();
-      have_base = false;
-    }
-    if (event.base) have_base = true;
-    check(event.vertices.empty() || have_base);
-    for (const auto& packet : event.vertices) check(delivered.insert(packet.packet_index).second);
-    check(session.buffered_bytes() <= options.buffer_bytes);
-    const auto& k = session.counters();
-    // Each datagram is counted once: at once, or when a held one is replayed or discarded.
-    check(k.packets_accepted + k.packets_duplicate + k.packets_invalid + k.packets_other_session +
-              k.packets_buffer_dropped <= k.packets_received);
-    if (const auto* a = session.announce()) {
-      check(session.vertex_packets_received() <= a->vertex_packets);
-      check(session.vertices_received() <= a->stream_vertices);
-      if (session.state() == client::SessionState::complete) check(session.vertex_packets_received() == a->vertex_packets);
-    }
-  }
+  fuzzing::SessionChecks checks;
+  fuzzing::for_each_record(data, size, [&](std::uint8_t mode, std::span<const std::uint8_t> bytes) {
+    checks.after(session, session.push(make_datagram(mode, bytes)), options.buffer_bytes);
+  });
   return 0;
 }

@@ -19,17 +19,15 @@
 #include "proto/packetizer.hpp"
 #include "proto/vertex_packet.hpp"
 #include "server/carousel.hpp"
+#include "tests/fuzz/session_fuzzing.hpp"
 #include "tests/support/grid_base.hpp"
 
 using namespace meshcast;
+using fuzzing::check;
 
 namespace {
 
 using Bytes = std::vector<std::uint8_t>;
-
-void check(bool ok) {
-  if (!ok) std::abort();
-}
 
 proto::Stream grid_stream(std::uint32_t side, std::uint32_t vertices, std::uint32_t seed) {
   proto::Stream s;
@@ -123,35 +121,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.takeover_datagrams = 8;
   options.verifier = std::make_shared<const common::Verifier>(k.key.public_key());
   client::Session session(options);
-  std::set<std::uint32_t> delivered;
-  bool have_base = false;
-  std::size_t pos = 0;
-  while (pos + 3 <= size) {
-    const std::uint8_t mode = data[pos];
-    const std::size_t length = std::min<std::size_t>(data[pos + 1] | (data[pos + 2] << 8), size - pos - 3);
-    const auto datagram = make_datagram(mode, std::span(data + pos + 3, length));
-    pos += 3 + length;
-
-    auto event = session.push(datagram);
+  fuzzing::SessionChecks checks;
+  fuzzing::for_each_record(data, size, [&](std::uint8_t mode, std::span<const std::uint8_t> bytes) {
+    const auto datagram = make_datagram(mode, bytes);
+    const auto event = session.push(datagram);
     if (!k.genuine.count(datagram)) check(event.verdict != client::Verdict::accepted && event.verdict != client::Verdict::held);
-    if (event.session_changed) {
-      delivered.clear();
-      have_base = false;
-    }
-    if (event.base) {
-      check(*event.base == k.bases[0] || *event.base == k.bases[1]);
-      have_base = true;
-    }
-    check(event.vertices.empty() || have_base);
-    for (const auto& packet : event.vertices) {
-      check(delivered.insert(packet.packet_index).second);
-      check(k.vertex_payloads.count(proto::encode_vertex_packet(packet)) == 1);
-    }
-    check(session.buffered_bytes() <= options.buffer_bytes);
-    const auto& c = session.counters();
-    check(c.packets_accepted + c.packets_duplicate + c.packets_invalid + c.packets_other_session +
-              c.packets_buffer_dropped + c.packets_unsigned + c.packets_forged <=
-          c.packets_received);
-  }
+    if (event.base) check(*event.base == k.bases[0] || *event.base == k.bases[1]);
+    for (const auto& packet : event.vertices) check(k.vertex_payloads.count(proto::encode_vertex_packet(packet)) == 1);
+    checks.after(session, event, options.buffer_bytes);
+  });
   return 0;
 }
