@@ -45,7 +45,8 @@ class ServerDaemon {
   std::vector<std::unique_ptr<Channel>> channels_;
   std::thread reload_thread_;
   std::atomic<bool> reloading_{false};
-  // Set by SIGTERM/SIGINT on the io thread; a reload that is preparing a mesh reads it too.
+  // Set by SIGTERM/SIGINT on the io thread; the start-up worker and a reload that are
+  // preparing a mesh read it too.
   std::atomic<bool> stopping_{false};
   int startup_signal_ = 0;          // SIGTERM or SIGINT while prepare_models ran
   bool prepared_ = false;           // prepare_models' worker is done (io thread only)
