@@ -144,10 +144,15 @@ std::vector<std::string> describe(const ChannelConfig& config, const Broadcast& 
                 config.name.c_str(), seconds(s).c_str(), seconds(s / a.j).c_str(), seconds(s / (2.0 * a.j)).c_str(),
                 a.chunks ? 100.0 * (a.j - 1) / a.chunks : 0.0, extra, without > 0 ? 100.0 * extra / without : 0.0);
   lines.emplace_back(line);
+  if (config.cycles != 0) {
+    std::snprintf(line, sizeof line, "[%s] stops after %llu cycle%s", config.name.c_str(),
+                  static_cast<unsigned long long>(config.cycles), config.cycles == 1 ? "" : "s");
+    lines.emplace_back(line);
+  }
   return lines;
 }
 
-Channel::Channel(asio::io_context& io, ChannelConfig config, Broadcast broadcast)
+Channel::Channel(asio::io_context& io, ChannelConfig config, Broadcast broadcast, std::function<void()> on_finished)
     : config_(std::move(config)), broadcast_(std::move(broadcast)) {
   auto socket = common::open_sender(io, config_.group, config_.sender);
   SenderSettings settings;
@@ -155,7 +160,8 @@ Channel::Channel(asio::io_context& io, ChannelConfig config, Broadcast broadcast
   settings.header_overhead = header_overhead(config_);
   settings.drop = config_.drop;
   settings.seed = config_.seed;
-  sender_ = Sender::create(io, std::move(socket), broadcast_.carousel, settings);
+  settings.cycles = config_.cycles;
+  sender_ = Sender::create(io, std::move(socket), broadcast_.carousel, settings, std::move(on_finished));
 }
 
 Channel::~Channel() { sender_->stop(); }
@@ -166,7 +172,8 @@ bool Channel::same_as(const ChannelConfig& config, const Broadcast& broadcast) c
   return a.group.address == b.group.address && a.group.port == b.group.port &&
          a.sender.interface == b.sender.interface && a.sender.ttl == b.sender.ttl &&
          a.sender.loopback == b.sender.loopback && a.sender.source == b.sender.source && a.rate_bps == b.rate_bps &&
-         a.drop == b.drop && a.seed == b.seed && broadcast_.carousel->session_id() == broadcast.carousel->session_id() &&
+         a.drop == b.drop && a.seed == b.seed && a.cycles == b.cycles &&
+         broadcast_.carousel->session_id() == broadcast.carousel->session_id() &&
          broadcast_.carousel->cycle() == broadcast.carousel->cycle();
 }
 

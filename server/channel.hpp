@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,13 +36,15 @@ std::vector<std::string> describe(const ChannelConfig& config, const Broadcast& 
 class Channel {
  public:
   // Opens the sender socket; throws std::system_error (one line) if that fails.
-  Channel(asio::io_context& io, ChannelConfig config, Broadcast broadcast);
+  // `on_finished` runs once the channel has sent config.cycles cycles (if that is set).
+  Channel(asio::io_context& io, ChannelConfig config, Broadcast broadcast, std::function<void()> on_finished = {});
   ~Channel();
   Channel(const Channel&) = delete;
   Channel& operator=(const Channel&) = delete;
 
   void start() { sender_->start(); }
   void stop() { sender_->stop(); }
+  bool finished() const { return sender_->finished(); }
 
   // True if `config` and `broadcast` would send exactly what this channel sends, the same way.
   bool same_as(const ChannelConfig& config, const Broadcast& broadcast) const;

@@ -19,16 +19,19 @@ std::size_t largest_datagram(const Carousel& carousel) {
 }  // namespace
 
 std::shared_ptr<Sender> Sender::create(asio::io_context& io, asio::ip::udp::socket socket,
-                                       std::shared_ptr<const Carousel> carousel, const SenderSettings& settings) {
-  return std::shared_ptr<Sender>(new Sender(io, std::move(socket), std::move(carousel), settings));
+                                       std::shared_ptr<const Carousel> carousel, const SenderSettings& settings,
+                                       std::function<void()> on_finished) {
+  return std::shared_ptr<Sender>(
+      new Sender(io, std::move(socket), std::move(carousel), settings, std::move(on_finished)));
 }
 
 Sender::Sender(asio::io_context& io, asio::ip::udp::socket socket, std::shared_ptr<const Carousel> carousel,
-               const SenderSettings& settings)
+               const SenderSettings& settings, std::function<void()> on_finished)
     : socket_(std::move(socket)),
       timer_(io),
       carousel_(std::move(carousel)),
       settings_(settings),
+      on_finished_(std::move(on_finished)),
       pacer_(settings.rate_bps,
              settings.burst_bytes != 0
                  ? settings.burst_bytes
@@ -43,7 +46,7 @@ Sender::Sender(asio::io_context& io, asio::ip::udp::socket socket, std::shared_p
 }
 
 void Sender::start() {
-  if (!stopped_ || carousel_->cycle().empty()) return;
+  if (!stopped_ || finished() || carousel_->cycle().empty()) return;
   stopped_ = false;
   do_send();
 }
@@ -67,7 +70,7 @@ void Sender::do_send() {
   // Everything the bucket allows now goes out, in sendmmsg batches of kBatch.
   std::size_t sent_now = 0;
   std::size_t batch = 0;
-  while (sent_now < 4 * kBatch && pacer_.try_send(cycle[next_].size(), now)) {
+  while (sent_now < 4 * kBatch && !finished() && pacer_.try_send(cycle[next_].size(), now)) {
     const auto& datagram = cycle[next_];
     if (settings_.drop > 0 && drop_(rng_)) {
       ++stats_.dropped;
@@ -83,6 +86,11 @@ void Sender::do_send() {
     advance();
   }
   flush(batch);
+  if (finished()) {
+    stopped_ = true;
+    if (on_finished_) on_finished_();
+    return;
+  }
   auto self = shared_from_this();
   if (sent_now == 4 * kBatch) {
     // Still behind: let other channels and signals in, then carry on at once.

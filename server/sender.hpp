@@ -1,10 +1,12 @@
-// The paced sender: repeats a carousel's prebuilt datagrams forever on a connected
-// multicast socket, timed by a steady_timer and the token bucket; counts what it does.
+// The paced sender: repeats a carousel's prebuilt datagrams on a connected multicast
+// socket (forever, or a set number of cycles), timed by a steady_timer and the token
+// bucket; counts what it does.
 #pragma once
 
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <random>
 #include <string>
@@ -28,6 +30,7 @@ struct SenderSettings {
   std::chrono::microseconds catch_up = std::chrono::milliseconds(20);
   double drop = 0;                // fraction of datagrams dropped before sending
   std::uint64_t seed = 1;         // of the drop pattern
+  std::uint64_t cycles = 0;       // stop after this many complete cycles; 0: never
 };
 
 struct SenderStats {
@@ -41,17 +44,20 @@ struct SenderStats {
 class Sender : public std::enable_shared_from_this<Sender> {
  public:
   // Call start() to begin; the shared_ptr keeps the sender alive while a timer is pending.
+  // `on_finished` runs on the io thread once settings.cycles cycles have gone out.
   static std::shared_ptr<Sender> create(asio::io_context& io, asio::ip::udp::socket socket,
-                                        std::shared_ptr<const Carousel> carousel, const SenderSettings& settings);
-  void start();
+                                        std::shared_ptr<const Carousel> carousel, const SenderSettings& settings,
+                                        std::function<void()> on_finished = {});
+  void start();  // a no-op once finished
   void stop();
+  bool finished() const { return settings_.cycles != 0 && stats_.cycles >= settings_.cycles; }
 
   const SenderStats& stats() const { return stats_; }
   const Carousel& carousel() const { return *carousel_; }
 
  private:
   Sender(asio::io_context& io, asio::ip::udp::socket socket, std::shared_ptr<const Carousel> carousel,
-         const SenderSettings& settings);
+         const SenderSettings& settings, std::function<void()> on_finished);
   void do_send();
   void flush(std::size_t count);
   void advance();
@@ -62,6 +68,7 @@ class Sender : public std::enable_shared_from_this<Sender> {
   asio::steady_timer timer_;
   std::shared_ptr<const Carousel> carousel_;
   SenderSettings settings_;
+  std::function<void()> on_finished_;
   Pacer pacer_;
   std::mt19937_64 rng_;
   std::bernoulli_distribution drop_;

@@ -21,7 +21,7 @@ const std::set<std::string>& channel_keys() {
   static const std::set<std::string> keys{"model",   "group",      "interface",  "ttl",        "loopback",
                                           "source",  "rate",       "j",          "latency",    "packet-size",
                                           "quant-bits", "base-faces", "feature-angle", "drop", "seed",
-                                          "sign-key"};
+                                          "cycles", "sign-key"};
   return keys;
 }
 
@@ -119,6 +119,9 @@ ChannelConfig make_channel(const std::string& name, const Settings& settings) {
   if (auto t = get(settings, "seed"); !t.empty()) {
     if (!parse_number(t, &c.seed)) throw fail("seed must be a whole number: " + t);
   }
+  if (auto t = get(settings, "cycles"); !t.empty()) {
+    if (!parse_number(t, &c.cycles) || c.cycles == 0) throw fail("cycles must be a whole number >= 1: " + t);
+  }
   if (auto t = get(settings, "sign-key"); !t.empty()) {
     try {
       c.sign_key = common::load_signing_key(t);
@@ -154,6 +157,7 @@ std::optional<CommandLine> parse_command_line(int argc, const char* const* argv,
   option("feature-angle", "feature-edge dihedral angle for mesh input")->type_name("DEG");
   option("drop", "drop this seeded fraction of datagrams before sending (demos, tests)")->type_name("P");
   option("seed", "seed of the drop pattern (default 1)")->type_name("S");
+  option("cycles", "send this many cycles, then stop (default: until SIGTERM)")->type_name("N");
   option("sign-key", "sign every datagram with this Ed25519 secret key (meshcast-keygen)")->type_name("FILE");
   std::string log_level;
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off (default info)")->type_name("LEVEL");

@@ -35,6 +35,7 @@ struct ChannelConfig {
   std::optional<double> feature_angle_deg;  // unset: the decomposer's default
   double drop = 0;
   std::uint64_t seed = 1;
+  std::uint64_t cycles = 0;  // send this many cycles, then stop; 0: until SIGTERM
   std::string sign_key_path;                  // empty: datagrams go unsigned
   std::optional<common::SigningKey> sign_key; // loaded (and checked) with the config
 };

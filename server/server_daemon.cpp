@@ -45,7 +45,7 @@ ServerDaemon::ServerDaemon(CommandLine command_line, const ServerConfig& config)
   std::vector<std::vector<std::string>> descriptions;
   for (std::size_t i = 0; i < config.channels.size(); ++i) {
     descriptions.push_back(describe(config.channels[i], broadcasts[i]));
-    channels_.push_back(std::make_unique<Channel>(io_, config.channels[i], std::move(broadcasts[i])));
+    channels_.push_back(open_channel(config.channels[i], std::move(broadcasts[i])));
   }
   for (const auto& lines : descriptions) {
     for (const auto& line : lines) spdlog::info("{}", line);
@@ -148,14 +148,32 @@ void ServerDaemon::do_signal() {
       do_signal();
       return;
     }
-    spdlog::info("signal {}: stopping", signal == SIGTERM ? "TERM" : "INT");
-    common::notify_stopping();
-    stopping_ = true;
-    for (auto& channel : channels_) channel->stop();
-    status_timer_.cancel();
-    watchdog_timer_.cancel();
-    signals_.cancel();
+    stop(signal == SIGTERM ? "signal TERM" : "signal INT");
   });
+}
+
+std::unique_ptr<Channel> ServerDaemon::open_channel(const ChannelConfig& config, Broadcast broadcast) {
+  return std::make_unique<Channel>(io_, config, std::move(broadcast), [this] { on_channel_finished(); });
+}
+
+// A channel with --cycles has sent them; the daemon stops once every channel has.
+void ServerDaemon::on_channel_finished() {
+  for (const auto& channel : channels_) {
+    if (!channel->finished()) return;
+  }
+  std::uint64_t cycles = 0;
+  for (const auto& channel : channels_) cycles += channel->stats().cycles;
+  stop("sent " + std::to_string(cycles) + " cycle" + (cycles == 1 ? "" : "s"));
+}
+
+void ServerDaemon::stop(const std::string& why) {
+  if (stopping_.exchange(true)) return;
+  spdlog::info("{}: stopping", why);
+  common::notify_stopping();
+  for (auto& channel : channels_) channel->stop();
+  status_timer_.cancel();
+  watchdog_timer_.cancel();
+  signals_.cancel();
 }
 
 void ServerDaemon::start_reload() {
@@ -214,7 +232,7 @@ void ServerDaemon::apply(ServerConfig config, std::vector<Broadcast> broadcasts)
     for (std::size_t i = 0; i < config.channels.size(); ++i) {
       if (reuse[i] >= 0) continue;
       for (const auto& line : describe(config.channels[i], broadcasts[i])) spdlog::info("{}", line);
-      next[i] = std::make_unique<Channel>(io_, config.channels[i], std::move(broadcasts[i]));
+      next[i] = open_channel(config.channels[i], std::move(broadcasts[i]));
     }
   } catch (const std::exception& e) {
     spdlog::error("reload failed, still sending the old channels: {}", e.what());

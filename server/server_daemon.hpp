@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <memory>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -24,13 +25,17 @@ class ServerDaemon {
   ServerDaemon(CommandLine command_line, const ServerConfig& config);
   ~ServerDaemon();
 
-  // Sends until SIGTERM or SIGINT; returns the exit code.
+  // Sends until SIGTERM or SIGINT, or until every channel has sent its --cycles; returns
+  // the exit code.
   int run();
 
  private:
   std::vector<Broadcast> prepare_models(const ServerConfig& config);
   void wait_while_preparing();
   void extend_start_timeout();
+  std::unique_ptr<Channel> open_channel(const ChannelConfig& config, Broadcast broadcast);
+  void on_channel_finished();
+  void stop(const std::string& why);
   void do_signal();
   void start_reload();
   void apply(ServerConfig config, std::vector<Broadcast> broadcasts);

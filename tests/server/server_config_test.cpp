@@ -47,7 +47,7 @@ TEST(ServerConfigTest, CommandLineMakesOneChannel) {
   const auto config = resolve_config(parse({"--model", "m.mcs", "--group", "239.255.0.9:6000", "--rate", "2.5M",
                                             "--latency", "250ms", "--ttl", "4", "--loopback", "off",
                                             "--packet-size", "1400", "--quant-bits", "12", "--drop", "0.25",
-                                            "--seed", "42", "--interface", "127.0.0.1", "--log-level", "debug"}));
+                                            "--seed", "42", "--cycles", "3", "--interface", "127.0.0.1", "--log-level", "debug"}));
   ASSERT_EQ(config.channels.size(), 1u);
   const auto& c = config.channels[0];
   EXPECT_EQ(config.log_level, "debug");
@@ -63,6 +63,7 @@ TEST(ServerConfigTest, CommandLineMakesOneChannel) {
   EXPECT_EQ(c.quant_bits, 12);
   EXPECT_DOUBLE_EQ(c.drop, 0.25);
   EXPECT_EQ(c.seed, 42u);
+  EXPECT_EQ(c.cycles, 3u);
 }
 
 TEST(ServerConfigTest, DefaultsFollowTheIssue) {
@@ -72,6 +73,7 @@ TEST(ServerConfigTest, DefaultsFollowTheIssue) {
   EXPECT_EQ(c.packet_size, 1200u);
   EXPECT_EQ(c.quant_bits, 16);
   EXPECT_EQ(c.rate_bps, 10'000'000u);
+  EXPECT_EQ(c.cycles, 0u);  // until SIGTERM
   EXPECT_TRUE(c.group.address.is_v6());
 }
 
@@ -113,6 +115,8 @@ TEST(ServerConfigTest, BadValuesAreOneLineErrors) {
   EXPECT_NE(with({"--j", "2", "--latency", "1s"}).find("not both"), std::string::npos);
   EXPECT_NE(with({"--drop", "1"}).find("drop"), std::string::npos);
   EXPECT_NE(with({"--ttl", "300"}).find("ttl"), std::string::npos);
+  EXPECT_NE(with({"--cycles", "0"}).find("cycles must"), std::string::npos);
+  EXPECT_NE(with({"--cycles", "two"}).find("cycles must"), std::string::npos);
   EXPECT_NE(with({"--loopback", "maybe"}).find("loopback"), std::string::npos);
   EXPECT_NE(with({"--log-level", "loud"}).find("log level"), std::string::npos);
   EXPECT_NE(error_of({"--group", "239.255.0.1:5000"}).find("no model"), std::string::npos);

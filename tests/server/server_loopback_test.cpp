@@ -1,7 +1,7 @@
 // Guards meshcast-server end to end on loopback multicast: the datagrams of two cycles
 // equal the pure schedule (order, sizes, CRCs, session id), the rate holds, two channels
-// from a config file both arrive, SIGHUP reloads (a new signing key too), --drop drops, and bad
-// input exits 2.
+// from a config file both arrive, SIGHUP reloads (a new signing key too), --drop drops,
+// --cycles stops after that many cycles, and bad input exits 2.
 #include <poll.h>
 #include <sched.h>
 #include <signal.h>
@@ -400,6 +400,30 @@ TEST(ServerLoopbackTest, DropLosesASeededFraction) {
   EXPECT_NEAR(kept, 0.7, 0.07);
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
+}
+
+// --cycles 2: exactly two cycles from sequence 0 on, in the schedule's order, then the
+// daemon stops by itself with exit 0 (the demo network's one-cycle phase relies on it).
+TEST(ServerLoopbackTest, CyclesSendsThatManyThenExits) {
+  TempDir dir;
+  const auto stream = make_model(dir, "model.mcs", 10);
+  const server::Carousel expected(proto::packetize(stream, 1200), 4, 8'000'000);
+  const auto g = group(10) + ":" + std::to_string(port(10));
+  Receiver receiver(g);
+  Daemon daemon({"--model", (dir / "model.mcs").string(), "--group", g, "--interface", "127.0.0.1", "--rate", "8M",
+                 "--j", "4", "--cycles", "2"},
+                dir / "server.log");
+  ASSERT_TRUE(daemon.started());
+  ASSERT_EQ(daemon.wait(20s), 0) << daemon.log();
+  std::vector<Datagram> got;
+  while (auto d = receiver.receive(200ms)) got.push_back(std::move(*d));
+  const auto per_cycle = expected.cycle().size();
+  ASSERT_EQ(got.size(), 2 * per_cycle) << daemon.log();
+  expect_schedule(got, expected);
+  const auto log = daemon.log();
+  EXPECT_NE(log.find("stops after 2 cycles"), std::string::npos) << log;
+  EXPECT_NE(log.find("sent 2 cycles: stopping"), std::string::npos) << log;
+  EXPECT_NE(log.find("stopped after " + std::to_string(2 * per_cycle) + " datagrams"), std::string::npos) << log;
 }
 
 TEST(ServerLoopbackTest, BadInputIsOneLineAndExitTwo) {
