@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 
 #include <chrono>
 #include <filesystem>
@@ -141,7 +142,9 @@ class Daemon {
 
 struct Datagram {
   std::vector<std::uint8_t> bytes;
-  Clock::time_point at;
+  // When the kernel received it (SO_TIMESTAMPNS), so a test process that is scheduled late
+  // under load does not distort the measured rate.
+  std::chrono::nanoseconds at{};
 };
 
 class Receiver {
@@ -151,15 +154,29 @@ class Receiver {
     auto g = common::parse_group(group_text, &error);
     if (!g) throw std::runtime_error(error);
     socket_.emplace(common::open_receiver(io_, *g, {interface, 8 << 20}));
+    const int on = 1;
+    setsockopt(socket_->native_handle(), SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
   }
   std::optional<Datagram> receive(std::chrono::milliseconds timeout) {
     pollfd p{socket_->native_handle(), POLLIN, 0};
     if (poll(&p, 1, static_cast<int>(timeout.count())) <= 0) return std::nullopt;
     Datagram d;
     d.bytes.resize(65536);
-    const auto n = recv(socket_->native_handle(), d.bytes.data(), d.bytes.size(), 0);
+    iovec iov{d.bytes.data(), d.bytes.size()};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+    msghdr message{};
+    message.msg_iov = &iov;
+    message.msg_iovlen = 1;
+    message.msg_control = control;
+    message.msg_controllen = sizeof control;
+    const auto n = recvmsg(socket_->native_handle(), &message, 0);
     if (n < 0) return std::nullopt;
-    d.at = Clock::now();
+    timespec when{};
+    clock_gettime(CLOCK_REALTIME, &when);  // if the kernel gave no timestamp
+    for (cmsghdr* c = CMSG_FIRSTHDR(&message); c != nullptr; c = CMSG_NXTHDR(&message, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) std::memcpy(&when, CMSG_DATA(c), sizeof when);
+    }
+    d.at = std::chrono::seconds(when.tv_sec) + std::chrono::nanoseconds(when.tv_nsec);
     d.bytes.resize(static_cast<std::size_t>(n));
     return d;
   }
@@ -239,7 +256,7 @@ TEST(ServerLoopbackTest, TwoCyclesMatchTheScheduleAtTheRate) {
   std::uint64_t wire = 0;
   const auto first = receiver.receive(2000ms);
   ASSERT_TRUE(first);
-  Clock::time_point last = first->at;
+  auto last = first->at;
   while (last - first->at < 1500ms) {
     auto d = receiver.receive(2000ms);
     ASSERT_TRUE(d) << "the stream stopped";
