@@ -88,7 +88,8 @@ void Sender::do_send() {
   flush(batch);
   if (finished()) {
     stopped_ = true;
-    if (on_finished_) on_finished_();
+    // Posted: start() may get here at once, before the daemon has armed its signals and timers.
+    if (on_finished_) asio::post(timer_.get_executor(), on_finished_);
     return;
   }
   auto self = shared_from_this();

@@ -443,6 +443,19 @@ TEST(ServerLoopbackTest, CyclesSendsThatManyThenExits) {
   EXPECT_NE(log.find("stopped after " + std::to_string(2 * per_cycle) + " datagrams"), std::string::npos) << log;
 }
 
+// A one-triangle model at 1 Gbit/s: the whole run goes out in the first burst, before the
+// daemon has armed its signals and timers, and it still stops (it used to hang).
+TEST(ServerLoopbackTest, CyclesStopsWhenTheFirstBurstHoldsThemAll) {
+  TempDir dir;
+  const auto g = group(11) + ":" + std::to_string(port(11));
+  Daemon daemon({"--model", std::string(MESHCAST_TEST_DATA) + "/triangle.off", "--group", g, "--interface",
+                 "127.0.0.1", "--rate", "1G", "--cycles", "1"},
+                dir / "server.log");
+  ASSERT_TRUE(daemon.started());
+  EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
+  EXPECT_NE(daemon.log().find("sent 1 cycle: stopping"), std::string::npos) << daemon.log();
+}
+
 TEST(ServerLoopbackTest, BadInputIsOneLineAndExitTwo) {
   TempDir dir;
   make_model(dir, "ok.mcs", 7, 100);
