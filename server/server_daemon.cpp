@@ -20,11 +20,13 @@ namespace {
 
 constexpr auto kStatusInterval = std::chrono::seconds(1);
 constexpr int kLogEveryTicks = 60;  // an info line a minute; the rest at debug
-// While the start-up models are prepared (a minute for 1M vertices, longer on a slow
-// machine), the service manager's start timeout (90 s by default) is pushed back by
-// kStartupGrace every kStartupTick, so a long preparation is not killed and restarted.
-constexpr auto kStartupTick = std::chrono::seconds(10);
-constexpr auto kStartupGrace = std::chrono::seconds(30);
+// While models are prepared (a minute for 1M vertices, longer on a slow machine), the
+// service manager's timeout is pushed back by kPrepareGrace every kPrepareTick: at start-up
+// its start timeout (90 s by default), so a long preparation is not killed and restarted;
+// in a reload the same timeout, which systemd arms on RELOADING=1 and on expiry marks the
+// reload failed.
+constexpr auto kPrepareTick = std::chrono::seconds(10);
+constexpr auto kPrepareGrace = std::chrono::seconds(30);
 
 std::uint64_t wire_bytes(const Channel& channel) {
   const auto& s = channel.stats();
@@ -104,9 +106,9 @@ void ServerDaemon::wait_while_preparing() {
 }
 
 void ServerDaemon::extend_start_timeout() {
-  common::notify_extend_timeout(kStartupGrace);
+  common::notify_extend_timeout(kPrepareGrace);
   common::notify_status("preparing the models");
-  status_timer_.expires_after(kStartupTick);
+  status_timer_.expires_after(kPrepareTick);
   status_timer_.async_wait([this](const std::error_code& ec) {
     // prepared_ too: a wait already completed when it was cancelled still runs, unerrored.
     if (!ec && !prepared_) extend_start_timeout();
@@ -182,6 +184,8 @@ void ServerDaemon::start_reload() {
     return;
   }
   common::notify_reloading();
+  common::notify_extend_timeout(kPrepareGrace);
+  reload_extended_ = std::chrono::steady_clock::now();
   spdlog::info("SIGHUP: reloading the config and the models");
   if (reload_thread_.joinable()) reload_thread_.join();
   // Models are loaded (and meshes prepared) off the io thread, so sending goes on meanwhile.
@@ -262,6 +266,10 @@ void ServerDaemon::do_status() {
     // error, and re-arming then would keep io_.run() from ever returning.
     if (ec || stopping_) return;
     const auto now = std::chrono::steady_clock::now();
+    if (reloading_ && now - reload_extended_ >= kPrepareTick) {
+      common::notify_extend_timeout(kPrepareGrace);
+      reload_extended_ = now;
+    }
     const double seconds = std::chrono::duration<double>(now - last_status_).count();
     std::uint64_t wire = 0;
     std::uint64_t cycles = 0;

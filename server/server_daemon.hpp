@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <memory>
 #include <string>
 #include <thread>
@@ -56,6 +57,7 @@ class ServerDaemon {
   int startup_signal_ = 0;          // SIGTERM or SIGINT while prepare_models ran
   bool prepared_ = false;           // prepare_models' worker is done (io thread only)
   bool reload_abandoned_ = false;  // written by the reload thread, read after joining it
+  std::chrono::steady_clock::time_point reload_extended_;  // the reload's last EXTEND_TIMEOUT_USEC
   // For the rate over the last status interval.
   std::uint64_t last_wire_bytes_ = 0;
   std::chrono::steady_clock::time_point last_status_;

@@ -717,3 +717,41 @@ TEST(ServerLoopbackTest, ExtendsTheStartTimeoutWhilePreparing) {
   EXPECT_LT(at("EXTEND_TIMEOUT_USEC=30000000"), at("READY=1"));
   EXPECT_LT(at("STATUS=preparing the models"), at("READY=1"));
 }
+
+// systemd arms its start timeout on RELOADING=1 too, and a reload prepares models as long
+// as a start-up: the reload pushes it back the same way.
+TEST(ServerLoopbackTest, ExtendsTheTimeoutWhileReloading) {
+  TempDir dir;
+  make_model(dir, "model.mcs", 12, 500);
+  const auto socket_path = dir / "notify.sock";
+  const int fd = bind_notify_socket(socket_path);
+  ASSERT_GE(fd, 0);
+  const auto g = group(12) + ":" + std::to_string(port(12));
+  Daemon daemon({"--model", (dir / "model.mcs").string(), "--group", g, "--interface", "127.0.0.1", "--rate", "1M"},
+                dir / "server.log", {"NOTIFY_SOCKET=" + socket_path.string()});
+  ASSERT_TRUE(daemon.started());
+  std::vector<std::string> messages;
+  const auto count = [&](const std::string& m) { return std::count(messages.begin(), messages.end(), m); };
+  bool reload_sent = false;
+  const auto deadline = Clock::now() + 20s;
+  while (Clock::now() < deadline && count("READY=1") < 2) {
+    if (!reload_sent && count("READY=1") == 1) {
+      daemon.signal(SIGHUP);
+      reload_sent = true;
+    }
+    pollfd p{fd, POLLIN, 0};
+    if (poll(&p, 1, 500) <= 0) continue;
+    char buffer[1024];
+    const auto n = recv(fd, buffer, sizeof buffer, 0);
+    if (n > 0) messages.emplace_back(buffer, static_cast<std::size_t>(n));
+  }
+  close(fd);
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
+  ASSERT_EQ(count("READY=1"), 2) << daemon.log();
+  const auto reloading = std::find(messages.begin(), messages.end(), "RELOADING=1");
+  ASSERT_NE(reloading, messages.end()) << daemon.log();
+  const auto ready_again = std::find(reloading, messages.end(), "READY=1");
+  EXPECT_NE(std::find(reloading, ready_again, "EXTEND_TIMEOUT_USEC=30000000"), ready_again)
+      << "no EXTEND_TIMEOUT_USEC between RELOADING=1 and READY=1";
+}
