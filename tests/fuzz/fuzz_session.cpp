@@ -13,26 +13,10 @@
 #include "proto/packetizer.hpp"
 #include "server/carousel.hpp"
 #include "tests/fuzz/session_fuzzing.hpp"
-#include "tests/support/grid_base.hpp"
 
 using namespace meshcast;
 
 namespace {
-
-proto::Stream grid_stream(std::uint32_t side, std::uint32_t vertices, std::uint32_t seed) {
-  proto::Stream s;
-  s.model_name = "fuzz" + std::to_string(seed);
-  s.box = {{0, 0, 0}, {1, 1, 1}};
-  s.chunk_size = 40;
-  s.base = meshcast::testing::grid_base(side, seed);
-  for (std::uint32_t y = 0; y < side; ++y) s.base.feature_vertex[y * side] = true;  // the column x = 0
-  std::uint32_t state = seed * 2654435761u + 1;
-  for (std::uint32_t i = 0; i < vertices; ++i) {
-    state = state * 1664525u + 1013904223u;
-    s.vertices.push_back({{state >> 16, (state >> 8) & 0xFFFF, 7}, (state & 3) == 0});
-  }
-  return s;
-}
 
 struct Known {
   std::vector<std::vector<std::uint8_t>> datagrams;  // two real broadcasts' cycles
@@ -43,7 +27,10 @@ const Known& known() {
   static const Known k = [] {
     Known out;
     for (std::uint32_t seed : {1u, 2u}) {
-      const server::Carousel carousel(proto::packetize(grid_stream(9 + seed, 200, seed), 512), 2, 1'000'000);
+      const std::uint32_t side = 9 + seed;
+      auto stream = fuzzing::grid_stream(side, 200, seed, "fuzz" + std::to_string(seed));
+      for (std::uint32_t y = 0; y < side; ++y) stream.base.feature_vertex[y * side] = true;  // the column x = 0
+      const server::Carousel carousel(proto::packetize(stream, 512), 2, 1'000'000);
       out.datagrams.insert(out.datagrams.end(), carousel.cycle().begin(), carousel.cycle().end());
       out.sessions[seed - 1] = carousel.session_id();
     }

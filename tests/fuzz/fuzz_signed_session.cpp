@@ -20,7 +20,6 @@
 #include "proto/vertex_packet.hpp"
 #include "server/carousel.hpp"
 #include "tests/fuzz/session_fuzzing.hpp"
-#include "tests/support/grid_base.hpp"
 
 using namespace meshcast;
 using fuzzing::check;
@@ -28,20 +27,6 @@ using fuzzing::check;
 namespace {
 
 using Bytes = std::vector<std::uint8_t>;
-
-proto::Stream grid_stream(std::uint32_t side, std::uint32_t vertices, std::uint32_t seed) {
-  proto::Stream s;
-  s.model_name = "signed" + std::to_string(seed);
-  s.box = {{0, 0, 0}, {1, 1, 1}};
-  s.chunk_size = 40;
-  s.base = meshcast::testing::grid_base(side, seed);
-  std::uint32_t state = seed * 2654435761u + 1;
-  for (std::uint32_t i = 0; i < vertices; ++i) {
-    state = state * 1664525u + 1013904223u;
-    s.vertices.push_back({{state >> 16, (state >> 8) & 0xFFFF, 7}, (state & 3) == 0});
-  }
-  return s;
-}
 
 struct Known {
   common::SigningKey key = common::SigningKey::from_seed(common::Seed{7});
@@ -56,7 +41,7 @@ const Known& known() {
   static const Known k = [] {
     Known out;
     for (std::uint32_t seed : {1u, 2u}) {
-      const auto stream = grid_stream(8 + seed, 150, seed);
+      const auto stream = fuzzing::grid_stream(8 + seed, 150, seed, "signed" + std::to_string(seed));
       const auto packets = proto::packetize(stream, 512 - proto::kSignatureSize);
       const server::Carousel carousel(packets, 2, 1'000'000, server::kIpv4UdpOverhead,
                                       [&](std::span<std::uint8_t> d) { out.key.seal(d); });

@@ -1,6 +1,6 @@
-// What the two session fuzzers share: the input layout, a list of records
-// [mode u8][length u16 LE][bytes] that each become one datagram, and the checks every
-// session must pass after each push.
+// What the two session fuzzers share: their model (a grid base mesh and pseudo-random
+// stream points), the input layout, a list of records [mode u8][length u16 LE][bytes] that
+// each become one datagram, and the checks every session must pass after each push.
 #pragma once
 
 #include <algorithm>
@@ -9,13 +9,32 @@
 #include <cstdlib>
 #include <set>
 #include <span>
+#include <string>
 
 #include "client/session.hpp"
+#include "proto/types.hpp"
+#include "tests/support/grid_base.hpp"
 
 namespace meshcast::fuzzing {
 
 inline void check(bool ok) {
   if (!ok) std::abort();
+}
+
+// A side × side grid base mesh and `vertices` pseudo-random stream points, every fourth a
+// feature point, in chunks of 40.
+inline proto::Stream grid_stream(std::uint32_t side, std::uint32_t vertices, std::uint32_t seed, std::string name) {
+  proto::Stream s;
+  s.model_name = std::move(name);
+  s.box = {{0, 0, 0}, {1, 1, 1}};
+  s.chunk_size = 40;
+  s.base = meshcast::testing::grid_base(side, seed);
+  std::uint32_t state = seed * 2654435761u + 1;
+  for (std::uint32_t i = 0; i < vertices; ++i) {
+    state = state * 1664525u + 1013904223u;
+    s.vertices.push_back({{state >> 16, (state >> 8) & 0xFFFF, 7}, (state & 3) == 0});
+  }
+  return s;
 }
 
 // Calls visit(mode, bytes) for each record; a record's length is cut at the input's end.

@@ -551,6 +551,16 @@ int bind_notify_socket(const fs::path& path) {
   return -1;
 }
 
+// The next sd_notify message on `fd`, or nullopt if none comes within `timeout`.
+std::optional<std::string> next_notify_message(int fd, std::chrono::milliseconds timeout) {
+  pollfd p{fd, POLLIN, 0};
+  if (poll(&p, 1, static_cast<int>(timeout.count())) <= 0) return std::nullopt;
+  char buffer[1024];
+  const auto n = recv(fd, buffer, sizeof buffer, 0);
+  if (n <= 0) return std::nullopt;
+  return std::string(buffer, static_cast<std::size_t>(n));
+}
+
 // READY=1 once sending, STATUS= with the cycle count, WATCHDOG=1 when asked, STOPPING=1.
 TEST(ServerLoopbackTest, NotifiesTheServiceManager) {
   TempDir dir;
@@ -572,17 +582,13 @@ TEST(ServerLoopbackTest, NotifiesTheServiceManager) {
       stopping_sent = true;
     }
     if (seen["STOPPING=1"] > 0) break;
-    pollfd p{fd, POLLIN, 0};
-    if (poll(&p, 1, 500) <= 0) continue;
-    char buffer[1024];
-    const auto n = recv(fd, buffer, sizeof buffer, 0);
-    if (n <= 0) continue;
-    std::string message(buffer, static_cast<std::size_t>(n));
-    if (message.rfind("STATUS=", 0) == 0) {
-      status = message;
+    const auto message = next_notify_message(fd, 500ms);
+    if (!message) continue;
+    if (message->rfind("STATUS=", 0) == 0) {
+      status = *message;
       ++seen["STATUS"];
     } else {
-      ++seen[message];
+      ++seen[*message];
     }
   }
   close(fd);
@@ -612,10 +618,10 @@ TEST(ServerLoopbackTest, SigtermStopsItWhileTimersFire) {
     ASSERT_TRUE(daemon.started());
     // The notifications of the start-up come first (the start timeout, the status).
     bool ready = false;
-    for (pollfd p{fd, POLLIN, 0}; !ready && poll(&p, 1, 20000) == 1;) {
-      char buffer[64];
-      const auto n = recv(fd, buffer, sizeof buffer, 0);
-      ready = n == 7 && std::string(buffer, 7) == "READY=1";
+    while (!ready) {
+      const auto message = next_notify_message(fd, 20s);
+      if (!message) break;
+      ready = *message == "READY=1";
     }
     if (ready) {
       std::this_thread::sleep_for(std::chrono::microseconds(rng() % 50000));
@@ -703,11 +709,7 @@ TEST(ServerLoopbackTest, ExtendsTheStartTimeoutWhilePreparing) {
   std::vector<std::string> messages;
   const auto deadline = Clock::now() + 60s;
   while (Clock::now() < deadline && std::find(messages.begin(), messages.end(), "READY=1") == messages.end()) {
-    pollfd p{fd, POLLIN, 0};
-    if (poll(&p, 1, 500) <= 0) continue;
-    char buffer[1024];
-    const auto n = recv(fd, buffer, sizeof buffer, 0);
-    if (n > 0) messages.emplace_back(buffer, static_cast<std::size_t>(n));
+    if (auto message = next_notify_message(fd, 500ms)) messages.push_back(std::move(*message));
   }
   close(fd);
   daemon.signal(SIGTERM);
@@ -739,11 +741,7 @@ TEST(ServerLoopbackTest, ExtendsTheTimeoutWhileReloading) {
       daemon.signal(SIGHUP);
       reload_sent = true;
     }
-    pollfd p{fd, POLLIN, 0};
-    if (poll(&p, 1, 500) <= 0) continue;
-    char buffer[1024];
-    const auto n = recv(fd, buffer, sizeof buffer, 0);
-    if (n > 0) messages.emplace_back(buffer, static_cast<std::size_t>(n));
+    if (auto message = next_notify_message(fd, 500ms)) messages.push_back(std::move(*message));
   }
   close(fd);
   daemon.signal(SIGTERM);
