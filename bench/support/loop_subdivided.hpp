@@ -1,6 +1,8 @@
 // Large benchmark inputs, as DESIGN.md asks: a real model Loop-subdivided `levels` times.
 #pragma once
 
+#include <cstddef>  // first: OpenMesh 9's LoopT.hh uses size_t without including it
+
 #include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
 
 #include "common/mesh.hpp"
