@@ -342,6 +342,7 @@ class Worker {
 
   void write_status() {
     const auto r = report();
+    warn_if_falling_behind(r);
     std::string error;
     if (status_.enabled() && !status_.write(r, &error)) spdlog::warn("status: {}", error);
     std::string line = r.state;
@@ -352,7 +353,22 @@ class Worker {
     common::notify_status(line);
   }
 
+  // Drops are counters in the status file; falling behind is worth a line in the log too, at
+  // most one every kDropWarningEvery, with what was dropped since the last.
+  void warn_if_falling_behind(const StatusReport& r) {
+    const std::uint64_t queue = r.queue_drops - warned_queue_drops_, kernel = r.kernel_drops - warned_kernel_drops_;
+    const auto now = Clock::now();
+    if (queue + kernel == 0 || (warned_at_ && now - *warned_at_ < kDropWarningEvery)) return;
+    spdlog::warn("falling behind: {} datagrams dropped at the full queue (--queue) and {} by the kernel (--rcvbuf) "
+                 "in the last {:.1f} s; later cycles bring them again",
+                 queue, kernel, std::chrono::duration<double>(now - warned_at_.value_or(start_)).count());
+    warned_queue_drops_ = r.queue_drops;
+    warned_kernel_drops_ = r.kernel_drops;
+    warned_at_ = now;
+  }
+
   static constexpr std::size_t kSlice = 16;  // vertex packets per piece
+  static constexpr auto kDropWarningEvery = std::chrono::seconds(10);
 
   const ClientOptions& options_;
   WorkQueue& queue_;
@@ -368,6 +384,8 @@ class Worker {
   double started_at_ = 0;
   Clock::time_point next_status_, next_snapshot_;
   std::optional<Clock::time_point> base_at_, complete_at_;
+  std::uint64_t warned_queue_drops_ = 0, warned_kernel_drops_ = 0;
+  std::optional<Clock::time_point> warned_at_;
   std::uint64_t session_serial_ = 0;  // one per base mesh built
   std::optional<std::pair<std::uint64_t, std::uint64_t>> snapshot_of_;  // session serial, vertices applied
   std::string last_snapshot_;

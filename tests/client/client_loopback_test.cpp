@@ -1,4 +1,4 @@
-// Guards the daemons together on loopback multicast: late tune-in, loss, server restart, SIGTERM, and noise.
+// Guards the daemons together on loopback multicast: late tune-in, loss, server restart, SIGTERM, noise, and a rebuild that falls behind.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -258,6 +258,39 @@ TEST_F(NoiseLoopbackTest, GarbageInTheGroupIsCountedAndTheClientCompletes) {
   EXPECT_EQ(s["vertices_received"], s["vertices_total"]);
   EXPECT_GT(sent, 0u);
   EXPECT_GT(s["packets_invalid"].get<int>(), 0);
+  EXPECT_EQ(srv->stop(), 0);
+}
+
+class SlowRebuildLoopbackTest : public LoopbackFixture {};
+
+// A rebuild that cannot keep up (a queue of one datagram, bunny00 at 50 Mbit/s: it inserts for
+// a second or more) loses datagrams at the queue: the status counts them, and the log says so,
+// at most once every 10 s however many status ticks (every 100 ms) see new drops.
+TEST_F(SlowRebuildLoopbackTest, DropsAtAFullQueueAreCountedAndLogged) {
+  auto srv = server(kData + "/bunny00.off", {"--rate", "50M", "--j", "2"});
+  auto cl = client("c", {"--queue", "1", "--exit-when", "complete", "--timeout", "60s"});
+  const auto status = dir_ / "c.json";
+  const auto count_warnings = [&] {
+    const std::string log = log_of(dir_ / "c.log");
+    std::size_t n = 0;
+    for (auto at = log.find("falling behind: "); at != std::string::npos; at = log.find("falling behind: ", at + 1)) ++n;
+    return n;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (count_warnings() == 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(20ms);
+  const auto first = std::chrono::steady_clock::now();
+  const auto at_first = read_json(status);
+  ASSERT_EQ(count_warnings(), 1u) << log_of(dir_ / "c.log");
+  EXPECT_EQ(cl->wait(60s), 0) << log_of(dir_ / "c.log");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - first).count();
+  const auto last = read_json(status);
+  EXPECT_EQ(last["state"], "complete");
+  // Datagrams went on being dropped after the first line, on several ticks...
+  ASSERT_TRUE(at_first.is_object());
+  EXPECT_GT(last["queue_drops"].get<int>(), at_first["queue_drops"].get<int>());
+  // ...and still one line per 10 s.
+  EXPECT_LE(count_warnings(), 1 + static_cast<std::size_t>(seconds / 10)) << log_of(dir_ / "c.log");
+  EXPECT_NE(log_of(dir_ / "c.log").find("datagrams dropped at the full queue (--queue)"), std::string::npos);
   EXPECT_EQ(srv->stop(), 0);
 }
 
