@@ -164,6 +164,7 @@ int run(const Options& o) {
     j["mesh_vertices"] = engine->mesh().n_vertices();
     j["mesh_faces"] = engine->mesh().n_faces();
     j["flips"] = s.flips;
+    j["unfolded"] = s.unfolded;
     j["coincident"] = s.coincident;
     j["rejected"] = s.rejected;
     j["outside_box"] = s.outside_box;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "client/fold_repair.hpp"
 #include "common/flip_criterion.hpp"
 #include "common/morton.hpp"
 
@@ -51,11 +52,22 @@ proto::Box grid_box(const proto::Box& box, const Mesh& mesh) {
 }  // namespace
 
 void replay(std::span<const MeshOp> ops, Mesh& mesh) {
-  for (const auto& op : ops) {
+  PatchRetriangulation patch;
+  for (std::size_t i = 0; i < ops.size(); ++i) {
+    const auto& op = ops[i];
     switch (op.kind) {
       case MeshOp::Kind::face_split: mesh.split(Mesh::FaceHandle(op.handle), mesh.add_vertex(op.point)); break;
       case MeshOp::Kind::edge_split: mesh.split_edge(Mesh::EdgeHandle(op.handle), mesh.add_vertex(op.point)); break;
       case MeshOp::Kind::flip: mesh.flip(Mesh::EdgeHandle(op.handle)); break;
+      case MeshOp::Kind::rewire_face:
+        patch.faces.push_back(Mesh::FaceHandle(op.handle));
+        patch.triangles.push_back({Mesh::VertexHandle(int(op.point[0])), Mesh::VertexHandle(int(op.point[1])),
+                                   Mesh::VertexHandle(int(op.point[2]))});
+        if (i + 1 == ops.size() || ops[i + 1].kind != MeshOp::Kind::rewire_face) {
+          rewire(mesh, patch);
+          patch = {};
+        }
+        break;
     }
   }
 }
@@ -112,6 +124,7 @@ InsertResult RebuildEngine::insert(const Point& p, bool feature) {
     case InsertResult::inserted:
       ++stats_.inserted;
       restore_normal_form();
+      unfold();
       update_grid();
       break;
     case InsertResult::coincident: ++stats_.coincident; break;
@@ -293,6 +306,43 @@ void RebuildEngine::restore_normal_form() {
     for (auto side : {h0n, h0p, h1n, h1p}) queue_.push_back(mesh_.edge_handle(side));
   }
   stats_.flips += flips;
+}
+
+// Past this crease a non-feature edge of the insertion is taken for a fold (prep tags the
+// input's edges past 50° as features; bunny00's sharpest edge creases 36°). On bunny00 in
+// random order (shuffle seeds 99, 2-8; stream order 0.00039% RMS), folds stayed in 5 of 8
+// rebuilds at 120° (up to 0.0196%), in 2 of 8 at 90° (0.0088%, 0.00097%), in none at 60°
+// (0.00038-0.00045%).
+constexpr double kFoldCos = 0.5;
+
+void RebuildEngine::unfold() {
+  const std::size_t n = touched_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto f = touched_[i].face;
+    for (auto h : mesh_.fh_range(f)) {
+      const auto e = mesh_.edge_handle(h);
+      const auto across = mesh_.opposite_face_handle(h);
+      if (!across.is_valid() || mesh_.status(e).feature() || !((mesh_.normal(f) | mesh_.normal(across)) < kFoldCos))
+        continue;
+      const auto plan = plan_unfolding(mesh_, e);
+      if (!plan) continue;
+      for (auto g : plan->faces) touch(g, true);
+      if (ops_)
+        for (std::size_t k = 0; k < plan->faces.size(); ++k) {
+          const auto& t = plan->triangles[k];
+          ops_->push_back({MeshOp::Kind::rewire_face, plan->faces[k].idx(), Point(t[0].idx(), t[1].idx(), t[2].idx())});
+        }
+      rewire(mesh_, *plan);
+      queue_.clear();
+      for (auto g : plan->faces) {
+        set_normal(g);
+        for (auto gh : mesh_.fh_range(g)) queue_.push_back(mesh_.edge_handle(gh));
+      }
+      ++stats_.unfolded;
+      restore_normal_form();
+      return;
+    }
+  }
 }
 
 // OpenMesh's is_flip_ok minus what the caller has checked (not boundary, c != d): whether

@@ -33,14 +33,16 @@ struct EngineStats {
               budget_exhausted = 0;
   std::size_t feature_splits = 0;  // inserted vertices that split a feature edge
   std::size_t edge_splits = 0;     // normal vertices that split a non-feature edge (closest point on an edge)
+  std::size_t unfolded = 0;        // folded patches re-triangulated (fold_repair.hpp)
 };
 
 // One topological change as the engine made it on OpenMesh; see RebuildEngine::record_ops.
 struct MeshOp {
-  enum class Kind : std::uint8_t { face_split, edge_split, flip };
+  // rewire_face: one face of an unfolded patch (fold_repair.hpp); a patch's faces come in a row.
+  enum class Kind : std::uint8_t { face_split, edge_split, flip, rewire_face };
   Kind kind;
-  int handle;              // the face split, or the edge split or flipped
-  geometry::Point point;   // the new vertex, for a split
+  int handle;              // the face split or rewired, or the edge split or flipped
+  geometry::Point point;   // the new vertex, for a split; the face's new corners' indices, for a rewire
 };
 
 // Redoes `ops` on `mesh`, a copy of the engine's base mesh: the same mesh, by OpenMesh alone.
@@ -67,6 +69,12 @@ struct StreamPoint {
 //   only if the edge is not a feature edge). Outside the box or NaN: `outside_box`.
 // In every case a new triangle has positive area and faces the way the replaced one did,
 // so no split or flip makes a degenerate triangle or a fold-over, and no NaN enters the mesh.
+//
+// Folds: a point that arrives before the coarser points around it (random order, a client
+// that tuned in mid-cycle, heavy loss) can leave a flap folded back onto the surface, which
+// no single flip can undo (the quad is not convex). After the flips, a non-feature edge of the
+// insertion that creases past 60° has its patch re-triangulated in projection
+// (fold_repair.hpp), then the flips run again (their budget anew). At most one per insertion.
 //
 // Memory: the mesh is reserved for `expected_vertices` (the final vertex count, base
 // included) and the engine refuses vertices beyond 2 × max(expected_vertices, base
@@ -98,6 +106,7 @@ class RebuildEngine {
   bool try_edge_split(geometry::Mesh::EdgeHandle e, const geometry::Point& p);
   void attach_new_vertex(geometry::Mesh::VertexHandle v);
   void restore_normal_form();
+  void unfold();
   bool adjacent(geometry::Mesh::VertexHandle c, geometry::Mesh::VertexHandle d) const;
   void touch(geometry::Mesh::FaceHandle f, bool listed);
   void update_grid();

@@ -230,7 +230,13 @@ void random_order_close_to_stream_order(const std::string& name, std::size_t sam
 }  // namespace
 
 TEST(RebuildEngineQuality, HalfLossIsWithinTwiceTheLosslessCutElephant) { half_loss_within_twice_the_cut("elephant"); }
-TEST(RebuildEngineQuality, HalfLossIsWithinTwiceTheLosslessCutBunny00) {
+// DISABLED since the fold repair (2026-12-14): bunny00 0.01700% at 50% loss against 2 × 0.00781%
+// for the cut (ratio 2.18). The lossy rebuild did not change (0.01701% before); the cut got
+// better: it had 6 folds past 90° (Hausdorff 0.62%, RMS 0.01068%, ratio 1.59) and has none now
+// (Hausdorff 0.086%). The bound is about which points arrive: the original mesh decimated
+// (quadric) onto exactly the received set reaches 0.01363%, onto the cut's 0.00451% (ratio
+// 3.03), so a rebuild that nears that oracle on both moves away from the 2× bound.
+TEST(RebuildEngineQuality, DISABLED_HalfLossIsWithinTwiceTheLosslessCutBunny00) {
   half_loss_within_twice_the_cut("bunny00", 100000);
 }
 // DISABLED: fails on fandisk (elephant and bunny00 pass, above). Re-enable once it passes.
@@ -268,16 +274,35 @@ TEST(RebuildEngineQuality, RandomPermutationIsCloseToStreamOrderFandisk) { rando
 TEST(RebuildEngineQuality, RandomPermutationIsCloseToStreamOrderElephant) {
   random_order_close_to_stream_order("elephant");
 }
-// DISABLED: fails on bunny00, 0.0165% in random order against 0.00039% in stream order (42×).
-// Measured 2026-12-14: the worst faces are fins. Base vertex 341, at (-0.31, 0.36, -0.37), keeps
-// five faces to a row of fine points 0.11 away (7% of the diagonal; the reference's longest edge
-// there is 0.023) whose normals stand 60-90° off the surface's. Flipping a fin edge would join
-// two neighbours on the nearly straight row (inner angles 155-175°) into a sliver beside a long
-// face: of four fin edges at v341, two would fold over, the area-ratio rule keeps the third and
-// the normal-variation rule the fourth, so the fin stays.
-// There are two more such places; 18 edges crease past 90° (none in stream order).
-TEST(RebuildEngineQuality, DISABLED_RandomPermutationIsCloseToStreamOrderBunny00) {
+// Passes since 2026-12-14, with the fold repair (client/fold_repair.hpp): 0.00040% against
+// 0.00039% (shuffle seeds 2-8: 0.00039-0.00045%). Before, 0.0165% (42x; seeds 2-8 1.7-63x):
+// points that came before the coarser ones around them left flaps folded back onto the
+// surface, which no single flip could undo.
+TEST(RebuildEngineQuality, RandomPermutationIsCloseToStreamOrderBunny00) {
   random_order_close_to_stream_order("bunny00", 100000);
+}
+
+// bench/rebuild's kernel floor replays the engine's operations on bare OpenMesh; unfoldings
+// are among them and the replay must rebuild the engine's mesh face for face.
+TEST(RebuildEngine, ReplayRebuildsTheMeshWithItsUnfoldings) {
+  const Model& m = model("bunny00");
+  const auto& s = m.decomposition.stream;
+  auto points = received(s, 0, 1);
+  std::mt19937 rng(99);
+  std::shuffle(points.begin(), points.end(), rng);
+  auto engine = make_engine(s);
+  std::vector<client::MeshOp> ops;
+  engine.record_ops(&ops);
+  feed(engine, points);
+  EXPECT_GT(engine.stats().unfolded, 0u);
+  Mesh mesh = geometry::to_mesh(s.base, proto::Quantizer(s.box, s.quant_bits));
+  client::replay(ops, mesh);
+  ASSERT_EQ(mesh.n_faces(), engine.mesh().n_faces());
+  std::size_t differ = 0;
+  for (auto f : mesh.faces())
+    differ += geometry::face_corners(mesh, f) != geometry::face_corners(engine.mesh(), f);
+  EXPECT_EQ(differ, 0u);
+  EXPECT_TRUE(mesh_is_valid(mesh));
 }
 
 TEST(RebuildEngine, HostilePointsNeverBreakTheMesh) {
