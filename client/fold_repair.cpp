@@ -377,8 +377,15 @@ void rewire(Mesh& mesh, const PatchRetriangulation& plan) {
     mesh.set_halfedge_handle(f, hs[0]);
   }
   if (used != pool.size()) throw std::logic_error("rewire: fewer inner edges than the patch has");
-  for (const auto& [ends, h] : side) mesh.set_halfedge_handle(ends.first, h);
-  for (auto h : patch->loop) mesh.set_halfedge_handle(mesh.from_vertex_handle(h), h);
+  // A vertex inside leaves by a new inner halfedge. One on the loop keeps its own unless that
+  // was an inner one (a vertex on the mesh's boundary must keep its boundary halfedge).
+  for (const auto& [ends, h] : side)
+    if (std::binary_search(patch->interior.begin(), patch->interior.end(), ends.first)) mesh.set_halfedge_handle(ends.first, h);
+  for (auto h : patch->loop) {
+    const auto v = mesh.from_vertex_handle(h);
+    if (std::find(pool.begin(), pool.end(), mesh.edge_handle(mesh.halfedge_handle(v))) != pool.end())
+      mesh.set_halfedge_handle(v, h);
+  }
 }
 
 }  // namespace meshcast::client

@@ -132,6 +132,30 @@ TEST(FoldRepair, APatchOnTheMeshBoundaryIsLeftAlone) {
   EXPECT_FALSE(plan_unfolding(mesh, fold).has_value());
 }
 
+TEST(FoldRepair, AVertexOnAHoleKeepsItsBoundaryHalfedge) {
+  // A hole where (5, 5)'s faces were, and the fold at (7, 5), pushed past (8, 5): the patch
+  // around (7, 5) and (8, 5) has (6, 5), on the hole, on its loop.
+  Mesh mesh = grid(10, [](double, double) { return 0.0; });
+  auto at = [&](double x, double y) -> Mesh::VertexHandle {
+    for (auto v : mesh.vertices())
+      if (mesh.point(v)[0] == x && mesh.point(v)[1] == y) return v;
+    return {};
+  };
+  std::vector<Mesh::FaceHandle> hole(mesh.vf_range(at(5, 5)).begin(), mesh.vf_range(at(5, 5)).end());
+  for (auto f : hole) mesh.delete_face(f, true);
+  mesh.garbage_collection();
+  const auto from = at(7, 5), to = at(8, 5);
+  mesh.set_point(from, Point(8.6, 5.3, 0.05));
+  mesh.update_face_normals();
+  ASSERT_TRUE(mesh.is_boundary(at(6, 5)));
+  const auto plan = plan_unfolding(mesh, mesh.edge_handle(mesh.find_halfedge(from, to)));
+  ASSERT_TRUE(plan.has_value());
+  rewire(mesh, *plan);
+  EXPECT_TRUE(valid(mesh));
+  EXPECT_TRUE(mesh.is_boundary(at(6, 5)));
+  for (auto f : mesh.faces()) EXPECT_GT(normal(mesh, f)[2], 0.9) << "face " << f.idx() << " still folded";
+}
+
 TEST(FoldRepair, AClosedMeshSmallerThanTwoRingsIsNoDisk) {
   // A tetrahedron: the faces around any edge's ends are the whole surface, with no boundary.
   Mesh mesh;
