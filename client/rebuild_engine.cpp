@@ -315,34 +315,38 @@ void RebuildEngine::restore_normal_form() {
 // (0.00038-0.00045%).
 constexpr double kFoldCos = 0.5;
 
+// One attempt per insertion, at its sharpest fold: a failed plan costs a patch's worth of
+// work, and where nothing flips (hostile parameters) every insertion leaves several folds.
 void RebuildEngine::unfold() {
-  const std::size_t n = touched_.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto f = touched_[i].face;
-    for (auto h : mesh_.fh_range(f)) {
-      const auto e = mesh_.edge_handle(h);
+  Mesh::EdgeHandle fold;
+  double sharpest = kFoldCos;
+  for (const auto& t : touched_)
+    for (auto h : mesh_.fh_range(t.face)) {
       const auto across = mesh_.opposite_face_handle(h);
-      if (!across.is_valid() || mesh_.status(e).feature() || !((mesh_.normal(f) | mesh_.normal(across)) < kFoldCos))
-        continue;
-      const auto plan = plan_unfolding(mesh_, e);
-      if (!plan) continue;
-      for (auto g : plan->faces) touch(g, true);
-      if (ops_)
-        for (std::size_t k = 0; k < plan->faces.size(); ++k) {
-          const auto& t = plan->triangles[k];
-          ops_->push_back({MeshOp::Kind::rewire_face, plan->faces[k].idx(), Point(t[0].idx(), t[1].idx(), t[2].idx())});
-        }
-      rewire(mesh_, *plan);
-      queue_.clear();
-      for (auto g : plan->faces) {
-        set_normal(g);
-        for (auto gh : mesh_.fh_range(g)) queue_.push_back(mesh_.edge_handle(gh));
+      if (!across.is_valid() || mesh_.status(mesh_.edge_handle(h)).feature()) continue;
+      const double cos = mesh_.normal(t.face) | mesh_.normal(across);
+      if (cos < sharpest) {
+        sharpest = cos;
+        fold = mesh_.edge_handle(h);
       }
-      ++stats_.unfolded;
-      restore_normal_form();
-      return;
     }
+  if (!fold.is_valid()) return;
+  const auto plan = plan_unfolding(mesh_, fold);
+  if (!plan) return;
+  for (auto g : plan->faces) touch(g, true);
+  if (ops_)
+    for (std::size_t k = 0; k < plan->faces.size(); ++k) {
+      const auto& t = plan->triangles[k];
+      ops_->push_back({MeshOp::Kind::rewire_face, plan->faces[k].idx(), Point(t[0].idx(), t[1].idx(), t[2].idx())});
+    }
+  rewire(mesh_, *plan);
+  queue_.clear();
+  for (auto g : plan->faces) {
+    set_normal(g);
+    for (auto gh : mesh_.fh_range(g)) queue_.push_back(mesh_.edge_handle(gh));
   }
+  ++stats_.unfolded;
+  restore_normal_form();
 }
 
 // OpenMesh's is_flip_ok minus what the caller has checked (not boundary, c != d): whether

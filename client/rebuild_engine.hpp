@@ -74,7 +74,8 @@ struct StreamPoint {
 // that tuned in mid-cycle, heavy loss) can leave a flap folded back onto the surface, which
 // no single flip can undo (the quad is not convex). After the flips, a non-feature edge of the
 // insertion that creases past 60° has its patch re-triangulated in projection
-// (fold_repair.hpp), then the flips run again (their budget anew). At most one per insertion.
+// (fold_repair.hpp), then the flips run again (their budget anew). One attempt per insertion,
+// at its sharpest such edge.
 //
 // Memory: the mesh is reserved for `expected_vertices` (the final vertex count, base
 // included) and the engine refuses vertices beyond 2 × max(expected_vertices, base
