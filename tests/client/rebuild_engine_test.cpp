@@ -239,7 +239,7 @@ TEST(RebuildEngineQuality, HalfLossIsWithinTwiceTheLosslessCutElephant) { half_l
 TEST(RebuildEngineQuality, DISABLED_HalfLossIsWithinTwiceTheLosslessCutBunny00) {
   half_loss_within_twice_the_cut("bunny00", 100000);
 }
-// DISABLED: fails on fandisk (elephant and bunny00 pass, above). Re-enable once it passes.
+// DISABLED: fails on fandisk (elephant passes; bunny00 is disabled too, above). Re-enable once it passes.
 // Measured 2026-12-13 (engine stats, fandisk): lossy 2820 inserted, 0 rejected, 0 budget exhaustions,
 // 255 of 255 feature points split a feature edge (no fallback); the cut: 348 of 348. So neither
 // budget, rejection nor feature fallback explains it: the lossy set has fewer feature points and
