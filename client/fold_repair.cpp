@@ -343,7 +343,8 @@ void rewire(Mesh& mesh, const PatchRetriangulation& plan) {
   std::sort(sorted.begin(), sorted.end());
   const auto patch = make_patch(mesh, sorted);
   if (!patch || plan.triangles.size() != plan.faces.size()) throw std::logic_error("rewire: not a planned patch");
-  std::map<std::pair<VertexHandle, VertexHandle>, HalfedgeHandle> side;  // boundary, by its ends
+  // Halfedges by their ends: the loop's, then each new inner one as it is assigned.
+  std::map<std::pair<VertexHandle, VertexHandle>, HalfedgeHandle> side;
   for (auto h : patch->loop) side[{mesh.from_vertex_handle(h), mesh.to_vertex_handle(h)}] = h;
   std::vector<Mesh::EdgeHandle> pool;  // the inner edges, to be reused: each once, by its halfedge 0
   for (auto f : patch->faces)
