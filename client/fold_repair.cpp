@@ -289,7 +289,7 @@ std::optional<PatchRetriangulation> triangulate(const Mesh& mesh, const Patch& p
     const double longest =
         std::max({(mesh.point(b) - mesh.point(a)).sqrnorm(), (mesh.point(c) - mesh.point(b)).sqrnorm(),
                   (mesh.point(a) - mesh.point(c)).sqrnorm()});
-    if (!((cross | n) > 0) || !(cross.norm() > 1e-10 * longest)) return std::nullopt;
+    if (!((cross | n) > 0) || !geometry::has_real_area(cross.norm(), longest)) return std::nullopt;
     plan.triangles.push_back({a, b, c});
     for (int k = 0; k < 3; ++k) normal_by_side[{t[k], t[(k + 1) % 3]}] = unit(cross);
   }

@@ -23,7 +23,7 @@ bool keeps_orientation(const Point& parent, const Point& u, const Point& v, cons
   const Point cross = (v - u) % (w - u);
   if (!((cross | parent) > kMinShare * parent.sqrnorm())) return false;
   const double longest = std::max({(v - u).sqrnorm(), (w - v).sqrnorm(), (u - w).sqrnorm()});
-  return cross.norm() > 1e-10 * longest;
+  return geometry::has_real_area(cross.norm(), longest);
 }
 
 double mesh_area(const Mesh& mesh) {
@@ -343,8 +343,14 @@ void RebuildEngine::unfold() {
   queue_.clear();
   for (auto g : plan->faces) {
     set_normal(g);
-    for (auto gh : mesh_.fh_range(g)) queue_.push_back(mesh_.edge_handle(gh));
+    for (auto gh : mesh_.fh_range(g)) {
+      const auto e = mesh_.edge_handle(gh);
+      if (mesh_.status(e).tagged()) continue;  // an inner edge, queued from its other face
+      mesh_.status(e).set_tagged(true);
+      queue_.push_back(e);
+    }
   }
+  for (auto e : queue_) mesh_.status(e).set_tagged(false);
   ++stats_.unfolded;
   restore_normal_form();
 }

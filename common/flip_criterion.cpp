@@ -213,8 +213,8 @@ bool valid(const QuadGeometry& g) {
   // And a genuine area of its own, against its longest side (a sliver of zero height is not a triangle).
   // Sides of (a, d, c): d - a, c - d, a - c; of (d, b, c): b - d, c - b, d - c (squared
   // lengths of a side and of its negation are the same bits).
-  auto solid = [](double cross_len, double s0, double s1, double s2) { return cross_len > 1e-10 * std::max({s0, s1, s2}); };
-  return solid(g.adc_len, g.ad2, g.dc2, g.ca2) && solid(g.dbc_len, g.db2, g.bc2, g.dc2);
+  return has_real_area(g.adc_len, std::max({g.ad2, g.dc2, g.ca2})) &&
+         has_real_area(g.dbc_len, std::max({g.db2, g.bc2, g.dc2}));
 }
 
 }  // namespace

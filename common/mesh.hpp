@@ -21,4 +21,8 @@ using Point = Mesh::Point;
 inline bool is_feature(const Mesh& mesh, Mesh::EdgeHandle e) { return mesh.status(e).feature(); }
 inline bool is_feature(const Mesh& mesh, Mesh::VertexHandle v) { return mesh.status(v).feature(); }
 
+// Whether a triangle with cross product length `cross_len` and longest side² `longest_sq` has
+// a real area against its longest side: a sliver of (nearly) zero height is not a triangle.
+inline bool has_real_area(double cross_len, double longest_sq) { return cross_len > 1e-10 * longest_sq; }
+
 }  // namespace meshcast::geometry

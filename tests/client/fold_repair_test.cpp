@@ -139,7 +139,7 @@ TEST(FoldRepair, AVertexOnAHoleKeepsItsBoundaryHalfedge) {
   auto at = [&](double x, double y) -> Mesh::VertexHandle {
     for (auto v : mesh.vertices())
       if (mesh.point(v)[0] == x && mesh.point(v)[1] == y) return v;
-    return {};
+    return Mesh::VertexHandle();
   };
   std::vector<Mesh::FaceHandle> hole(mesh.vf_range(at(5, 5)).begin(), mesh.vf_range(at(5, 5)).end());
   for (auto f : hole) mesh.delete_face(f, true);
