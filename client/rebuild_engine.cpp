@@ -130,7 +130,7 @@ InsertResult RebuildEngine::insert(const Point& p, bool feature) {
     case InsertResult::coincident: ++stats_.coincident; break;
     default: ++stats_.rejected; break;
   }
-  queue_.clear();
+  clear_queue();
   return r;
 }
 
@@ -263,7 +263,7 @@ void RebuildEngine::attach_new_vertex(Mesh::VertexHandle v) {
     if (!f.is_valid()) continue;
     set_normal(f);
     touch(f, false);  // the split face itself is recorded already, as listed
-    queue_.push_back(mesh_.edge_handle(mesh_.next_halfedge_handle(oh)));
+    enqueue(mesh_.edge_handle(mesh_.next_halfedge_handle(oh)));
   }
 }
 
@@ -277,6 +277,7 @@ void RebuildEngine::restore_normal_form() {
   };
   for (std::size_t next = 0; next < queue_.size(); ++next) {
     const auto e = queue_[next];
+    mesh_.status(e).set_tagged(false);
     if (mesh_.status(e).feature() || mesh_.is_boundary(e)) continue;
     const auto h0 = mesh_.halfedge_handle(e, 0), h1 = mesh_.halfedge_handle(e, 1);
     const auto h0n = mesh_.next_halfedge_handle(h0), h0p = mesh_.next_halfedge_handle(h0n);
@@ -303,7 +304,7 @@ void RebuildEngine::restore_normal_form() {
     set_normal(f0);
     set_normal(f1);
     ++flips;
-    for (auto side : {h0n, h0p, h1n, h1p}) queue_.push_back(mesh_.edge_handle(side));
+    for (auto side : {h0n, h0p, h1n, h1p}) enqueue(mesh_.edge_handle(side));
   }
   stats_.flips += flips;
 }
@@ -340,19 +341,29 @@ void RebuildEngine::unfold() {
       ops_->push_back({MeshOp::Kind::rewire_face, plan->faces[k].idx(), Point(t[0].idx(), t[1].idx(), t[2].idx())});
     }
   rewire(mesh_, *plan);
-  queue_.clear();
+  clear_queue();
   for (auto g : plan->faces) {
     set_normal(g);
-    for (auto gh : mesh_.fh_range(g)) {
-      const auto e = mesh_.edge_handle(gh);
-      if (mesh_.status(e).tagged()) continue;  // an inner edge, queued from its other face
-      mesh_.status(e).set_tagged(true);
-      queue_.push_back(e);
-    }
+    for (auto gh : mesh_.fh_range(g)) enqueue(mesh_.edge_handle(gh));
   }
-  for (auto e : queue_) mesh_.status(e).set_tagged(false);
   ++stats_.unfolded;
   restore_normal_form();
+}
+
+// An edge already waiting in the queue is not queued again: it is evaluated once, after the
+// last change to its quad (a change after its evaluation queues it anew). The edge status
+// bit `tagged` marks the waiting ones.
+void RebuildEngine::enqueue(Mesh::EdgeHandle e) {
+  auto& status = mesh_.status(e);
+  if (status.tagged()) return;
+  status.set_tagged(true);
+  queue_.push_back(e);
+}
+
+// Also after a flip budget ran out, with edges still waiting.
+void RebuildEngine::clear_queue() {
+  for (auto e : queue_) mesh_.status(e).set_tagged(false);
+  queue_.clear();
 }
 
 // OpenMesh's is_flip_ok minus what the caller has checked (not boundary, c != d): whether

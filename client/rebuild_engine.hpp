@@ -107,6 +107,8 @@ class RebuildEngine {
   bool try_edge_split(geometry::Mesh::EdgeHandle e, const geometry::Point& p);
   void attach_new_vertex(geometry::Mesh::VertexHandle v);
   void restore_normal_form();
+  void enqueue(geometry::Mesh::EdgeHandle e);
+  void clear_queue();
   void unfold();
   bool adjacent(geometry::Mesh::VertexHandle c, geometry::Mesh::VertexHandle d) const;
   void touch(geometry::Mesh::FaceHandle f, bool listed);
