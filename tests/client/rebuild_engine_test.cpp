@@ -432,6 +432,25 @@ TEST(RebuildEngine, FlipBudgetBoundsTheWork) {
   EXPECT_TRUE(mesh_is_valid(engine.mesh()));
 }
 
+// The queue marks its waiting edges (status tagged): every insertion, the ones cut short by
+// the flip budget and the ones an unfolding restarts included, must leave none marked, or
+// the edge would never be queued again.
+TEST(RebuildEngine, NoEdgeIsLeftWaitingInTheFlipQueue) {
+  const Model& m = model("fandisk");
+  for (unsigned budget : {2u, 1000u}) {
+    auto s = m.decomposition.stream;
+    s.flip.flip_budget = budget;
+    auto engine = make_engine(s);
+    feed(engine, received(s, 0.3, 5));
+    if (budget == 2) {
+      EXPECT_GT(engine.stats().budget_exhausted, 0u);
+    }
+    std::size_t waiting = 0;
+    for (auto e : engine.mesh().edges()) waiting += engine.mesh().status(e).tagged();
+    EXPECT_EQ(waiting, 0u) << "flip budget " << budget;
+  }
+}
+
 // The recorded splits and flips, redone on a bare base mesh, give the engine's mesh face for
 // face: bench_rebuild times OpenMesh's share of an insertion this way.
 TEST(RebuildEngine, RecordedOpsReplayToTheSameMesh) {
