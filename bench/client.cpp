@@ -102,10 +102,13 @@ Result run_client(const std::string& bin, const fs::path& work, const std::strin
   const fs::path out = work / name;
   fs::remove_all(out);
   const fs::path status = work / (name + ".json");
-  std::vector<std::string> argv = {bin + "/meshcast-client", "--group", std::string(kGroup) + ":" + std::to_string(kPort),
+  // clang-format off
+  std::vector<std::string> argv = {bin + "/meshcast-client",
+                                   "--group", std::string(kGroup) + ":" + std::to_string(kPort),
                                    "--interface", "127.0.0.1", "--out", out.string(), "--status", status.string(),
                                    "--exit-when", "complete", "--timeout", std::to_string(timeout_s) + "s",
                                    "--rcvbuf", "64M", "--log-level", "warn"};
+  // clang-format on
   argv.insert(argv.end(), extra.begin(), extra.end());
   const std::uint64_t before = proc_udp_drops();
   ChildProcess client(argv, (work / (name + ".log")).string());
@@ -143,9 +146,10 @@ int main(int argc, char** argv) {
   const auto packets = meshcast::proto::packetize(stream, meshcast::proto::kDefaultPacketSize);
   const meshcast::server::Carousel carousel(packets, 1, kRate);
   const double cycle = static_cast<double>(carousel.announce().cycle_us) * 1e-6;
-  std::printf("model: %zu base + %zu stream vertices; %zu datagrams per cycle, %.1f MB; cycle time at 100 Mbit/s: %.3f s\n",
-              stream.base.positions.size(), stream.vertices.size(), carousel.cycle().size(),
-              static_cast<double>(carousel.wire_bytes_per_cycle()) / 1e6, cycle);
+  std::printf(
+      "model: %zu base + %zu stream vertices; %zu datagrams per cycle, %.1f MB; cycle time at 100 Mbit/s: %.3f s\n",
+      stream.base.positions.size(), stream.vertices.size(), carousel.cycle().size(),
+      static_cast<double>(carousel.wire_bytes_per_cycle()) / 1e6, cycle);
 
   ChildProcess server({bin + "/meshcast-server", "--model", (work / "armadillo-loop3.mcs").string(), "--group",
                       std::string(kGroup) + ":" + std::to_string(kPort), "--interface", "127.0.0.1", "--rate",
@@ -159,8 +163,9 @@ int main(int argc, char** argv) {
   results.push_back(run_client(bin, work, "client", {}, timeout_s));
   server.stop();
 
-  std::printf("goal: time to complete (first packet to complete) <= 1.10 x cycle = %.3f s, 0 queue drops, 0 kernel drops\n",
-              1.1 * cycle);
+  std::printf(
+      "goal: time to complete (first packet to complete) <= 1.10 x cycle = %.3f s, 0 queue drops, 0 kernel drops\n",
+      1.1 * cycle);
   std::printf("%-9s %5s %9s %9s %9s %8s %8s %8s %8s %9s %12s %s\n", "run", "exit", "to base", "complete", "x cycle",
               "queue", "rxq_ovfl", "proc", "lost", "inserted", "insert v/s", "goal");
   int failures = 0;
@@ -172,8 +177,8 @@ int main(int argc, char** argv) {
     const double to_complete = complete >= 0 && first >= 0 ? complete - first : -1;
     const double inserted = number(s, "vertices_inserted");
     const double rate = complete > base && base >= 0 ? number(s, "vertices_received") / (complete - base) : 0;
-    const bool ok = r.exit_code == 0 && to_complete >= 0 && to_complete <= 1.1 * cycle && number(s, "queue_drops") == 0 &&
-                    number(s, "kernel_drops") == 0 && r.proc_drops == 0;
+    const bool ok = r.exit_code == 0 && to_complete >= 0 && to_complete <= 1.1 * cycle &&
+                    number(s, "queue_drops") == 0 && number(s, "kernel_drops") == 0 && r.proc_drops == 0;
     if (!ok && r.name == "client") ++failures;
     std::printf("%-9s %5d %9.3f %9.3f %9.2f %8.0f %8.0f %8llu %8.0f %9.0f %12.0f %s\n", r.name.c_str(), r.exit_code,
                 base - first, to_complete, to_complete / cycle, number(s, "queue_drops"), number(s, "kernel_drops"),

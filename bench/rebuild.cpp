@@ -119,7 +119,8 @@ double kernel_rate(const proto::Stream& s, const Received& r, const Mesh& engine
   std::vector<client::MeshOp> ops;
   {
     // A run of its own: logging in the timed run would add the log to its heap and its time.
-    client::RebuildEngine engine(geometry::to_mesh(s.base, q), s.box, s.flip, s.base.positions.size() + s.vertices.size());
+    client::RebuildEngine engine(geometry::to_mesh(s.base, q), s.box, s.flip,
+                                 s.base.positions.size() + s.vertices.size());
     engine.record_ops(&ops);
     feed(engine, s, r);
   }
@@ -132,7 +133,8 @@ double kernel_rate(const proto::Stream& s, const Received& r, const Mesh& engine
   // The replay must have rebuilt the engine's mesh, face for face, or its time means nothing.
   bool same = mesh.n_faces() == engine_mesh.n_faces();
   for (std::size_t f = 0; same && f < mesh.n_faces(); ++f)
-    same = geometry::face_corners(mesh, Mesh::FaceHandle(int(f))) == geometry::face_corners(engine_mesh, Mesh::FaceHandle(int(f)));
+    same = geometry::face_corners(mesh, Mesh::FaceHandle(int(f))) ==
+           geometry::face_corners(engine_mesh, Mesh::FaceHandle(int(f)));
   if (!same) {
     std::fprintf(stderr, "kernel replay did not rebuild the engine's mesh\n");
     std::exit(1);
@@ -182,11 +184,14 @@ int main(int argc, char** argv) {
   };
   std::vector<Case> cases;
   if (small)
-    for (const char* name : {"elephant", "bunny00"}) cases.push_back({name, geometry::read_mesh(data + "/" + name + ".off").mesh});
-  if (big) cases.push_back({"fandisk-loop4", bench::loop_subdivided(geometry::read_mesh(data + "/fandisk.off").mesh, 4)});
+    for (const char* name : {"elephant", "bunny00"})
+      cases.push_back({name, geometry::read_mesh(data + "/" + name + ".off").mesh});
+  if (big)
+    cases.push_back({"fandisk-loop4", bench::loop_subdivided(geometry::read_mesh(data + "/fandisk.off").mesh, 4)});
 
   std::printf("%-14s %5s %9s %11s %11s %11s %11s %9s %9s %11s %9s %9s %9s %9s\n", "model", "loss", "points", "engine/s",
-              "kernel/s", "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s", "H engine", "H peer", "RMS eng", "RMS peer");
+              "kernel/s", "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s", "H engine", "H peer",
+              "RMS eng", "RMS peer");
   for (auto& c : cases) {
     server::DecomposeOptions options;
     options.model_name = c.name;
@@ -224,15 +229,17 @@ int main(int argc, char** argv) {
       phase("engine's surface distance");
       const double n = static_cast<double>(r.points.size());
       std::printf("%-14s %4.0f%% %9zu %11.0f %11.0f %11.0f %11.0f %9.0f %9.0f %11.0f %8.3f%% %8.3f%% %8.4f%% %8.4f%%\n",
-                  c.name.c_str(), 100 * loss, r.points.size(), engine.inserted / engine.seconds, kernel, floor_random, floor_seq,
-                  engine.bytes_per_vertex, engine.reported_bytes_per_vertex, with_peer ? n / peer.seconds : 0.0,
-                  100 * de.hausdorff, 100 * dp.hausdorff, 100 * de.rms, 100 * dp.rms);
+                  c.name.c_str(), 100 * loss, r.points.size(), engine.inserted / engine.seconds, kernel, floor_random,
+                  floor_seq, engine.bytes_per_vertex, engine.reported_bytes_per_vertex,
+                  with_peer ? n / peer.seconds : 0.0, 100 * de.hausdorff, 100 * dp.hausdorff, 100 * de.rms,
+                  100 * dp.rms);
       std::fflush(stdout);
     }
   }
-  std::printf("\ntargets: engine >= 1,000,000 insertions/s on the 1M stream; <= 300 B/vertex (engine heap / final vertices);\n"
-              "         engine/s >= 10x peer/s; at 50%% loss, H and RMS of the engine <= the peer's on the same points.\n"
-              "floor: bare OpenMesh 1-to-3 splits of the base mesh (random / sequential face), no location, no flips.\n"
-              "kernel: the engine's own splits and flips replayed on bare OpenMesh (no location, criterion or grid).\n");
+  std::printf(
+      "\ntargets: engine >= 1,000,000 insertions/s on the 1M stream; <= 300 B/vertex (engine heap / final vertices);\n"
+      "         engine/s >= 10x peer/s; at 50%% loss, H and RMS of the engine <= the peer's on the same points.\n"
+      "floor: bare OpenMesh 1-to-3 splits of the base mesh (random / sequential face), no location, no flips.\n"
+      "kernel: the engine's own splits and flips replayed on bare OpenMesh (no location, criterion or grid).\n");
   return 0;
 }

@@ -91,7 +91,8 @@ Run run_sender(const std::shared_ptr<const server::Carousel>& carousel, std::uin
       const auto w = wire();
       // The first window holds the start-up burst; it is not steady state.
       if (windows++ > 0) {
-        const double bps = static_cast<double>(w - last_wire) * 8 / std::chrono::duration<double>(now - last_at).count();
+        const double bps =
+            static_cast<double>(w - last_wire) * 8 / std::chrono::duration<double>(now - last_at).count();
         run.worst_window = std::max(run.worst_window, std::abs(bps / static_cast<double>(rate) - 1));
       }
       last_wire = w;
@@ -189,8 +190,9 @@ int main() {
   std::printf("%-34s %12s %14s %10s %s\n", "highest send rate", "Gbit/s", "datagrams/s", "cpu", "target");
   std::printf("%-34s %12.2f %14.0f %9.0f%% %s\n", "  baseline: raw sendmmsg loop", raw.wire_bps / 1e9,
               raw.datagrams_per_s, raw.cpu_fraction * 100, "");
-  std::printf("%-34s %12.2f %14.0f %9.0f%% >= 1 Gbit/s: %s\n", "  meshcast Sender, no rate limit", unlimited.wire_bps / 1e9,
-              unlimited.datagrams_per_s, unlimited.cpu_fraction * 100, unlimited.wire_bps >= 1e9 ? "met" : "MISSED");
+  std::printf("%-34s %12.2f %14.0f %9.0f%% >= 1 Gbit/s: %s\n", "  meshcast Sender, no rate limit",
+              unlimited.wire_bps / 1e9, unlimited.datagrams_per_s, unlimited.cpu_fraction * 100,
+              unlimited.wire_bps >= 1e9 ? "met" : "MISSED");
 
   std::printf("\n%-34s %12s %14s %10s %s\n", "paced", "Mbit/s", "worst 1s win", "cpu", "target");
   {

@@ -425,7 +425,9 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
   std::string group, format = "ply", snapshot_every, status_every = "1s", exit_when, timeout, roi, buffer = "64M",
                      rcvbuf = "8M";
   ClientOptions o;
-  app.add_option("--group", group, "multicast group, 239.255.0.1:5000 or [ff15::1]:5000")->required()->type_name("ADDR:PORT");
+  app.add_option("--group", group, "multicast group, 239.255.0.1:5000 or [ff15::1]:5000")
+      ->required()
+      ->type_name("ADDR:PORT");
   app.add_option("--interface", o.interface, "join on this interface (IPv4 address, name or index)")->type_name("IF");
   app.add_option("--out", o.out, "directory for snapshots")->required()->type_name("DIR");
   app.add_option("--format", format, "snapshot format: ply (binary, default), obj, off, stl")
@@ -442,12 +444,16 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
   app.add_option("--exit-when", exit_when, "exit once the base mesh or the whole model is received")
       ->check(CLI::IsMember({"base", "complete"}))
       ->type_name("base|complete");
-  app.add_option("--timeout", timeout, "give up after this long (exit 3)")->check(common::duration_validator())->type_name("DURATION");
+  app.add_option("--timeout", timeout, "give up after this long (exit 3)")
+      ->check(common::duration_validator())
+      ->type_name("DURATION");
   app.add_option("--roi", roi, "refine only inside sphere:X,Y,Z,R or box:X0,Y0,Z0,X1,Y1,Z1")->type_name("REGION");
   app.add_option("--buffer", buffer, "memory for packets that arrive before the base mesh (default 64M)")
       ->check(common::size_validator())
       ->type_name("SIZE");
-  app.add_option("--rcvbuf", rcvbuf, "socket receive buffer (default 8M)")->check(common::size_validator())->type_name("SIZE");
+  app.add_option("--rcvbuf", rcvbuf, "socket receive buffer (default 8M)")
+      ->check(common::size_validator())
+      ->type_name("SIZE");
   app.add_option("--queue", o.queue, "datagrams queued between socket and rebuild thread (default 16384)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 24))
       ->type_name("N");

@@ -21,9 +21,9 @@ namespace {
 // What makes a patch a fold worth replacing, from rebuilds of bunny00 in random order (8
 // shuffles) and of camel, cow, dino, triceratops and homer in stream and random order. With
 // any patch whose sharpest crease got milder, bunny00 came out clean but camel's RMS rose 42%
-// in stream order; with only upside-down faces (cos 0) one bunny00 shuffle kept a fin (2.5x). A face standing more than 75° off the plane, and creases that
-// sum at least 45° less after, keep every bunny00 shuffle clean and improve or keep the rest
-// (camel 0.0277% -> 0.0259%, dino 0.0401% -> 0.0276%; cow in random order 4% worse).
+// in stream order; with only upside-down faces (cos 0) one bunny00 shuffle kept a fin (2.5x). A face standing more than
+// 75° off the plane, and creases that sum at least 45° less after, keep every bunny00 shuffle clean and improve or keep
+// the rest (camel 0.0277% -> 0.0259%, dino 0.0401% -> 0.0276%; cow in random order 4% worse).
 constexpr double kSteepCos = 0.2588;  // cos 75°
 constexpr double kMinGainDeg = 45;
 
@@ -349,7 +349,8 @@ void rewire(Mesh& mesh, const PatchRetriangulation& plan) {
   std::vector<Mesh::EdgeHandle> pool;  // the inner edges, to be reused: each once, by its halfedge 0
   for (auto f : patch->faces)
     for (auto h : mesh.fh_range(f))
-      if (h == mesh.halfedge_handle(mesh.edge_handle(h), 0) && !side.count({mesh.from_vertex_handle(h), mesh.to_vertex_handle(h)}))
+      if (h == mesh.halfedge_handle(mesh.edge_handle(h), 0) &&
+          !side.count({mesh.from_vertex_handle(h), mesh.to_vertex_handle(h)}))
         pool.push_back(mesh.edge_handle(h));
   std::size_t used = 0;
   for (std::size_t i = 0; i < plan.faces.size(); ++i) {
@@ -381,7 +382,8 @@ void rewire(Mesh& mesh, const PatchRetriangulation& plan) {
   // A vertex inside leaves by a new inner halfedge. One on the loop keeps its own unless that
   // was an inner one (a vertex on the mesh's boundary must keep its boundary halfedge).
   for (const auto& [ends, h] : side)
-    if (std::binary_search(patch->interior.begin(), patch->interior.end(), ends.first)) mesh.set_halfedge_handle(ends.first, h);
+    if (std::binary_search(patch->interior.begin(), patch->interior.end(), ends.first))
+      mesh.set_halfedge_handle(ends.first, h);
   for (auto h : patch->loop) {
     const auto v = mesh.from_vertex_handle(h);
     if (std::find(pool.begin(), pool.end(), mesh.edge_handle(mesh.halfedge_handle(v))) != pool.end())

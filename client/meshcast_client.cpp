@@ -52,7 +52,8 @@ int check(const meshcast::client::ClientOptions& o) {
   if (!o.metrics_path.empty()) line += ", metrics to " + o.metrics_path;
   if (o.roi) line += ", refining only inside the region of interest";
   if (o.exit_when != client::ExitWhen::never)
-    line += std::string(", exit once ") + (o.exit_when == client::ExitWhen::base ? "the base mesh is in" : "the model is complete");
+    line += std::string(", exit once ") +
+            (o.exit_when == client::ExitWhen::base ? "the base mesh is in" : "the model is complete");
   if (o.timeout) line += ", give up after " + seconds(*o.timeout);
   std::printf("meshcast-client: check passed, %s\n", line.c_str());
   return 0;

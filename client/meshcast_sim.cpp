@@ -62,13 +62,15 @@ struct UsageError : std::runtime_error {
 proto::Stream load_stream(const Options& o) {
   const std::filesystem::path path(o.input);
   std::string extension = path.extension().string();
-  std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   if (extension == ".mcs") {
     std::ifstream in(o.input, std::ios::binary);
     if (!in) throw UsageError("cannot read " + o.input);
     const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     auto stream = proto::decode_stream_file(bytes);
-    if (!stream) throw UsageError(o.input + ": not a valid stream file (" + std::string(proto::to_string(stream.error())) + ")");
+    if (!stream)
+      throw UsageError(o.input + ": not a valid stream file (" + std::string(proto::to_string(stream.error())) + ")");
     return std::move(stream).value();
   }
   auto load = geometry::read_mesh(o.input);
@@ -204,12 +206,16 @@ int main(int argc, char** argv) {
   app.add_option("input", o.input, "stream file (.mcs) or mesh (.off .obj .ply .stl, prepared in memory)")
       ->required()
       ->type_name("STREAM.mcs|MESH");
-  app.add_option("--loss", o.loss, "fraction of datagrams lost, 0..1 (default 0)")->check(CLI::Range(0.0, 1.0))->type_name("P");
+  app.add_option("--loss", o.loss, "fraction of datagrams lost, 0..1 (default 0)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->type_name("P");
   app.add_option("--burst", o.burst, "lose in Gilbert-Elliott bursts of this mean length (default: independent)")
       ->check(CLI::Range(1.0, 1e9))
       ->type_name("L");
   app.add_option("--seed", o.seed, "seed of the loss pattern and of --order random (default 1)")->type_name("S");
-  app.add_option("--j", o.j, "base-mesh repetitions per cycle (default 1)")->check(CLI::Range(1u, 1u << 20))->type_name("J");
+  app.add_option("--j", o.j, "base-mesh repetitions per cycle (default 1)")
+      ->check(CLI::Range(1u, 1u << 20))
+      ->type_name("J");
   app.add_option("--tune-in", o.tune_in, "start listening at this fraction of the cycle, 0..1 (default 0)")
       ->check(CLI::Range(0.0, 1.0))
       ->type_name("FRACTION");
@@ -230,7 +236,8 @@ int main(int argc, char** argv) {
                    : "the output must end in .ply, .obj, .off or .stl: " + path;
       })
       ->type_name("FILE");
-  app.add_option("--reference", o.reference, "report Hausdorff and RMS distance to this mesh (relative to its diagonal)")
+  app.add_option("--reference", o.reference,
+                 "report Hausdorff and RMS distance to this mesh (relative to its diagonal)")
       ->type_name("MESH");
   app.add_option("--packet-size", o.packet_size, "largest datagram (default 1200)")
       ->check(CLI::Range(proto::kMinPacketSize, proto::kMaxPacketSize))

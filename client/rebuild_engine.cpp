@@ -146,7 +146,8 @@ void RebuildEngine::insert_batch(std::span<const StreamPoint> points) {
     for (int a = 0; a < 3; ++a) {
       const double t = (points[i].position[a] - box_.min[a]) * scale[a];
       const std::uint64_t q =
-          t >= 0 ? (t < double(geometry::kMortonMaxCell) ? static_cast<std::uint64_t>(t) : geometry::kMortonMaxCell) : 0u;
+          t >= 0 ? (t < double(geometry::kMortonMaxCell) ? static_cast<std::uint64_t>(t) : geometry::kMortonMaxCell)
+                 : 0u;
       key |= geometry::spread_bits(q) << a;
     }
     order_.emplace_back(key, i);

@@ -207,7 +207,8 @@ void Session::adopt(std::uint64_t id, const proto::Announce& announce, Event& ev
 
 Session::Outcome Session::handle_current(const proto::Header& header, std::span<const std::uint8_t> payload,
                                          Event& event) {
-  if (header.sequence >= current_->announce.packets_per_cycle) return {Verdict::invalid, Error::index_out_of_range, true};
+  if (header.sequence >= current_->announce.packets_per_cycle)
+    return {Verdict::invalid, Error::index_out_of_range, true};
   Outcome outcome;
   switch (header.type) {
     case proto::PacketType::announce: outcome = on_announce(payload); break;

@@ -99,25 +99,36 @@ std::string to_prometheus(const StatusReport& r) {
       << "# TYPE meshcast_client_state gauge\n";
   for (const char* s : states) out << "meshcast_client_state{state=\"" << s << "\"} " << (r.state == s ? 1 : 0) << '\n';
   metric("sessions_total", "counter", "Sessions adopted.", static_cast<double>(r.sessions));
-  metric("vertices_inserted", "gauge", "Stream vertices inserted into the mesh.", static_cast<double>(r.vertices_inserted));
+  metric("vertices_inserted", "gauge", "Stream vertices inserted into the mesh.",
+         static_cast<double>(r.vertices_inserted));
   metric("vertices_received", "gauge", "Distinct stream vertices received.", static_cast<double>(r.vertices_received));
-  metric("vertices_total", "gauge", "Stream vertices the announcement promises.", static_cast<double>(r.vertices_total));
+  metric("vertices_total", "gauge", "Stream vertices the announcement promises.",
+         static_cast<double>(r.vertices_total));
   metric("mesh_vertices", "gauge", "Vertices of the rebuilt mesh.", static_cast<double>(r.mesh_vertices));
   metric("mesh_faces", "gauge", "Faces of the rebuilt mesh.", static_cast<double>(r.mesh_faces));
   metric("packets_received_total", "counter", "Datagrams received.", static_cast<double>(r.packets_received));
-  metric("packets_accepted_total", "counter", "Datagrams that carried new information.", static_cast<double>(r.packets_accepted));
+  metric("packets_accepted_total", "counter", "Datagrams that carried new information.",
+         static_cast<double>(r.packets_accepted));
   metric("packets_duplicate_total", "counter", "Datagrams already seen.", static_cast<double>(r.packets_duplicate));
   metric("packets_invalid_total", "counter", "Datagrams dropped as invalid.", static_cast<double>(r.packets_invalid));
-  metric("packets_other_session_total", "counter", "Valid datagrams of another session.", static_cast<double>(r.packets_other_session));
-  metric("packets_lost_estimate_total", "counter", "Datagrams missing from the cycle sequence.", static_cast<double>(r.packets_lost_estimate));
-  metric("packets_buffer_dropped_total", "counter", "Early datagrams beyond the buffer cap.", static_cast<double>(r.packets_buffer_dropped));
-  metric("packets_unsigned_total", "counter", "Unsigned datagrams dropped by a verifying client.", static_cast<double>(r.packets_unsigned));
-  metric("packets_forged_total", "counter", "Datagrams whose signature failed verification.", static_cast<double>(r.packets_forged));
-  metric("queue_drops_total", "counter", "Datagrams dropped between socket and rebuild thread.", static_cast<double>(r.queue_drops));
-  metric("kernel_drops_total", "counter", "Datagrams the kernel dropped (socket buffer full).", static_cast<double>(r.kernel_drops));
+  metric("packets_other_session_total", "counter", "Valid datagrams of another session.",
+         static_cast<double>(r.packets_other_session));
+  metric("packets_lost_estimate_total", "counter", "Datagrams missing from the cycle sequence.",
+         static_cast<double>(r.packets_lost_estimate));
+  metric("packets_buffer_dropped_total", "counter", "Early datagrams beyond the buffer cap.",
+         static_cast<double>(r.packets_buffer_dropped));
+  metric("packets_unsigned_total", "counter", "Unsigned datagrams dropped by a verifying client.",
+         static_cast<double>(r.packets_unsigned));
+  metric("packets_forged_total", "counter", "Datagrams whose signature failed verification.",
+         static_cast<double>(r.packets_forged));
+  metric("queue_drops_total", "counter", "Datagrams dropped between socket and rebuild thread.",
+         static_cast<double>(r.queue_drops));
+  metric("kernel_drops_total", "counter", "Datagrams the kernel dropped (socket buffer full).",
+         static_cast<double>(r.kernel_drops));
   metric("snapshots_written_total", "counter", "Snapshot files written.", static_cast<double>(r.snapshots_written));
   metric("memory_bytes", "gauge", "Rebuild engine memory estimate.", static_cast<double>(r.memory_bytes));
-  if (r.seconds_to_first_packet) metric("seconds_to_first_packet", "gauge", "Start to first datagram.", *r.seconds_to_first_packet);
+  if (r.seconds_to_first_packet)
+    metric("seconds_to_first_packet", "gauge", "Start to first datagram.", *r.seconds_to_first_packet);
   if (r.seconds_to_base) metric("seconds_to_base", "gauge", "Start to base mesh complete.", *r.seconds_to_base);
   if (r.seconds_to_complete) metric("seconds_to_complete", "gauge", "Start to model complete.", *r.seconds_to_complete);
   metric("updated_timestamp_seconds", "gauge", "When this file was written.", r.updated_at);
@@ -130,7 +141,8 @@ StatusWriter::StatusWriter(std::string status_path, std::string metrics_path)
 bool StatusWriter::write(const StatusReport& report, std::string* error) {
   bool ok = true;
   if (!status_path_.empty()) ok = write_file_atomically(status_path_, to_json(report).dump(2) + "\n", error);
-  if (!metrics_path_.empty()) ok = write_file_atomically(metrics_path_, to_prometheus(report), ok ? error : nullptr) && ok;
+  if (!metrics_path_.empty())
+    ok = write_file_atomically(metrics_path_, to_prometheus(report), ok ? error : nullptr) && ok;
   return ok;
 }
 

@@ -15,7 +15,8 @@ namespace meshcast::geometry {
 // feature edge: normal variation is not measured across those.
 struct FlipQuad {
   Point a, b, c, d;
-  std::array<Point, 4> outer{Point(0, 0, 0), Point(0, 0, 0), Point(0, 0, 0), Point(0, 0, 0)};  // OpenMesh vectors do not zero themselves
+  // OpenMesh vectors do not zero themselves.
+  std::array<Point, 4> outer{Point(0, 0, 0), Point(0, 0, 0), Point(0, 0, 0), Point(0, 0, 0)};
 };
 
 enum class FlipDecision { flip, keep, undecided };

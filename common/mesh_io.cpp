@@ -263,7 +263,8 @@ MeshLoad read_mesh(const std::string& path) {
   {
     OmerrCapture capture;
     OpenMesh::IO::Options options;
-    if (!OpenMesh::IO::read_mesh(poly, path, options)) return fail("not a readable " + lower(extension(*format)) + " file");
+    if (!OpenMesh::IO::read_mesh(poly, path, options))
+      return fail("not a readable " + lower(extension(*format)) + " file");
     invalid_index = capture.count("invalid vertex index");
     repeated_index = capture.count("equal vertices");
   }

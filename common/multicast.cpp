@@ -152,7 +152,8 @@ asio::ip::udp::socket open_sender(asio::io_context& io, const GroupEndpoint& gro
                                     "source " + options.source + " is not of the group's family");
   }
   // For IPv4 the source address also picks the outgoing interface unless one is named.
-  Interface itf = resolve_interface(options.interface.empty() && source && !v6 ? options.source : options.interface, v6);
+  Interface itf =
+      resolve_interface(options.interface.empty() && source && !v6 ? options.source : options.interface, v6);
 
   if (v6) {
     if (itf.index != 0) socket.set_option(asio::ip::multicast::outbound_interface(itf.index), ec);
@@ -161,7 +162,8 @@ asio::ip::udp::socket open_sender(asio::io_context& io, const GroupEndpoint& gro
   }
   if (ec) fail(ec, "cannot send on interface " + (options.interface.empty() ? options.source : options.interface));
 
-  if (options.ttl < 0 || options.ttl > 255) fail(std::make_error_code(std::errc::invalid_argument), "ttl must be 0..255");
+  if (options.ttl < 0 || options.ttl > 255)
+    fail(std::make_error_code(std::errc::invalid_argument), "ttl must be 0..255");
   socket.set_option(asio::ip::multicast::hops(options.ttl), ec);
   if (ec) fail(ec, "cannot set the multicast ttl");
   socket.set_option(asio::ip::multicast::enable_loopback(options.loopback), ec);
@@ -199,7 +201,8 @@ asio::ip::udp::socket open_receiver(asio::io_context& io, const GroupEndpoint& g
 #define IPV6_MULTICAST_ALL 29
 #endif
     int off = 0;
-    setsockopt(socket.native_handle(), IPPROTO_IPV6, IPV6_MULTICAST_ALL, &off, sizeof off);  // best effort (Linux >= 4.20)
+    // Best effort (Linux >= 4.20).
+    setsockopt(socket.native_handle(), IPPROTO_IPV6, IPV6_MULTICAST_ALL, &off, sizeof off);
     socket.bind(udp::endpoint(udp::v6(), group.port), ec);
   } else {
     // Binding to the group address filters out other groups on the same port.

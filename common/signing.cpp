@@ -211,8 +211,9 @@ void save_key_pair(const SigningKey& key, const std::string& secret_path, const 
     if (!force) ::unlink(temp.c_str());
     if (r != 0) {
       if (force) ::unlink(temp.c_str());
-      throw KeyFileError("cannot write " + path + ": " +
-                         (saved == EEXIST ? std::string("it exists (give --force to replace it)") : std::strerror(saved)));
+      throw KeyFileError(
+          "cannot write " + path + ": " +
+          (saved == EEXIST ? std::string("it exists (give --force to replace it)") : std::strerror(saved)));
     }
   };
   publish(secret_temp, secret_path);

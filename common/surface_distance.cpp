@@ -150,7 +150,8 @@ OneSided one_sided(const Mesh& from, const Mesh& to, GridLevels& grids, std::siz
       auto bound = [&](const Point& p) {
         double best = at_previous < kUnknown ? at_previous + (p - previous).norm() : kUnknown;
         for (int i = 0; i < 3; ++i)
-          if (at_vertex[c[i].idx()] < kUnknown) best = std::min(best, at_vertex[c[i].idx()] + (p - from.point(c[i])).norm());
+          if (at_vertex[c[i].idx()] < kUnknown)
+            best = std::min(best, at_vertex[c[i].idx()] + (p - from.point(c[i])).norm());
         return best;
       };
       const double share = area / total_area * static_cast<double>(target);
@@ -196,7 +197,8 @@ double bounding_diagonal(const Mesh& mesh) {
 }
 
 SurfaceDistance surface_distance(const Mesh& mesh, const Mesh& reference, std::size_t samples) {
-  if (samples == 0) samples = std::clamp<std::size_t>(4 * std::max(mesh.n_faces(), reference.n_faces()), 50000, 1000000);
+  if (samples == 0)
+    samples = std::clamp<std::size_t>(4 * std::max(mesh.n_faces(), reference.n_faces()), 50000, 1000000);
   proto::Box box;
   bool any = false;
   grow(box, mesh, any);

@@ -155,14 +155,16 @@ void VoxelGrid::for_each_voxel_of(const Point& a, const Point& b, const Point& c
       if (nu == 0 && nv == 0) continue;  // a zero edge: no axis (a projected point or segment has its others)
       // Projections of the corners relative to a: 0, (b - a)·n, (c - a)·n.
       const double pb = nu * bu + nv * bv, pc = nu * cu + nv * cv;
-      axes[count++] = {nu, nv, std::min({0.0, pb, pc}), std::max({0.0, pb, pc}), half_len * (std::abs(nu) + std::abs(nv))};
+      axes[count++] = {nu, nv, std::min({0.0, pb, pc}), std::max({0.0, pb, pc}),
+                       half_len * (std::abs(nu) + std::abs(nv))};
     }
     bool any = false;
     int cell[3];
     for (cell[2] = l[2]; cell[2] <= h[2]; ++cell[2])
       for (cell[1] = l[1]; cell[1] <= h[1]; ++cell[1])
         for (cell[0] = l[0]; cell[0] <= h[0]; ++cell[0]) {
-          const double ru = origin_[u] + (cell[u] + 0.5) * cell_ - a[u], rv = origin_[v] + (cell[v] + 0.5) * cell_ - a[v];
+          const double ru = origin_[u] + (cell[u] + 0.5) * cell_ - a[u],
+                       rv = origin_[v] + (cell[v] + 0.5) * cell_ - a[v];
           bool overlaps = true;
           for (int i = 0; i < count && overlaps; ++i) {
             const double center = axes[i].nu * ru + axes[i].nv * rv;
@@ -396,7 +398,8 @@ std::optional<FeatureEdgeHit> VoxelGrid::nearest_feature_edge(const Mesh& mesh, 
     auto h = mesh.halfedge_handle(f);
     for (int i = 0; i < 3; ++i, h = mesh.next_halfedge_handle(h)) {
       if (!mesh.status(mesh.edge_handle(h)).feature()) continue;
-      const auto s = closest_point_on_segment(p, mesh.point(mesh.from_vertex_handle(h)), mesh.point(mesh.to_vertex_handle(h)));
+      const auto s =
+          closest_point_on_segment(p, mesh.point(mesh.from_vertex_handle(h)), mesh.point(mesh.to_vertex_handle(h)));
       // Ties (p nearest to a vertex that two feature edges share) go to the lower halfedge id.
       if (s.squared_distance < best || (s.squared_distance == best && h.idx() < hit.halfedge.idx())) {
         best = s.squared_distance;

@@ -84,7 +84,8 @@ class VoxelGrid {
   void init(const proto::Box& box, double cell_size);
   std::array<int, 3> cell_of(const Point& p) const;
   std::size_t index(int x, int y, int z) const {
-    return static_cast<std::size_t>(x) + static_cast<std::size_t>(dims_[0]) * (y + static_cast<std::size_t>(dims_[1]) * z);
+    return static_cast<std::size_t>(x) +
+           static_cast<std::size_t>(dims_[0]) * (y + static_cast<std::size_t>(dims_[1]) * z);
   }
   template <typename Visit>
   void for_each_voxel_of(const Point& a, const Point& b, const Point& c, Visit&& visit) const;

@@ -38,7 +38,9 @@ proto::Stream load_stream(const ChannelConfig& config, std::string* origin, cons
     std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     if (!in.good() && !in.eof()) throw ConfigError("cannot read model " + path);
     auto stream = proto::decode_stream_file(bytes);
-    if (!stream) throw ConfigError("model " + path + " is not a valid .mcs file: " + std::string(proto::to_string(stream.error())));
+    if (!stream)
+      throw ConfigError("model " + path +
+                        " is not a valid .mcs file: " + std::string(proto::to_string(stream.error())));
     *origin = "stream file";
     return std::move(stream).value();
   }

@@ -67,20 +67,23 @@ int inspect(const std::string& path) {
   if (!in) return fail(path + ": cannot open file");
   const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const auto decoded = proto::decode_stream_file(bytes);
-  if (!decoded) return fail(path + ": not a valid stream file (" + std::string(proto::to_string(decoded.error())) + ")");
+  if (!decoded)
+    return fail(path + ": not a valid stream file (" + std::string(proto::to_string(decoded.error())) + ")");
   const proto::Stream& s = *decoded;
   std::size_t feature_vertices = 0, feature_stream = 0;
   for (bool f : s.base.feature_vertex) feature_vertices += f;
   for (const auto& v : s.vertices) feature_stream += v.feature;
   const std::size_t chunks = s.chunk_size > 0 ? (s.vertices.size() + s.chunk_size - 1) / s.chunk_size : 0;
-  std::printf("file          %s (%zu bytes, format version %u)\n", path.c_str(), bytes.size(), proto::kStreamFileVersion);
+  std::printf("file          %s (%zu bytes, format version %u)\n", path.c_str(), bytes.size(),
+              proto::kStreamFileVersion);
   std::printf("model         %s\n", s.model_name.empty() ? "(unnamed)" : s.model_name.c_str());
   std::printf("box           [%g %g %g] - [%g %g %g]\n", s.box.min[0], s.box.min[1], s.box.min[2], s.box.max[0],
               s.box.max[1], s.box.max[2]);
   std::printf("quantization  %u bits per axis\n", s.quant_bits);
-  std::printf("flip          area ratio %g, crease %g deg, normal variation %g deg, min-angle max crease %g deg, budget %u\n",
-              s.flip.area_ratio, s.flip.crease_deg, s.flip.normal_variation_deg, s.flip.min_angle_max_crease_deg,
-              s.flip.flip_budget);
+  std::printf(
+      "flip          area ratio %g, crease %g deg, normal variation %g deg, min-angle max crease %g deg, budget %u\n",
+      s.flip.area_ratio, s.flip.crease_deg, s.flip.normal_variation_deg, s.flip.min_angle_max_crease_deg,
+      s.flip.flip_budget);
   std::printf("base mesh     %zu vertices (%zu feature), %zu faces, %zu feature edges\n", s.base.positions.size(),
               feature_vertices, s.base.faces.size(), s.base.feature_edges.size());
   std::printf("stream        %zu vertices (%zu feature)\n", s.vertices.size(), feature_stream);

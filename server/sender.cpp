@@ -114,7 +114,8 @@ void Sender::flush(std::size_t count) {
     if (n < 0) {
       if (errno == EINTR) continue;
       // A refused datagram (ENOBUFS, ENETUNREACH while an interface flaps) is skipped, not fatal.
-      if (stats_.send_errors++ % 1000 == 0) spdlog::debug("send failed: {} ({} so far)", std::strerror(errno), stats_.send_errors);
+      if (stats_.send_errors++ % 1000 == 0)
+        spdlog::debug("send failed: {} ({} so far)", std::strerror(errno), stats_.send_errors);
       ++done;
       continue;
     }

@@ -71,7 +71,8 @@ ChannelConfig make_channel(const std::string& name, const Settings& settings) {
   c.sender.interface = get(settings, "interface");
   c.sender.source = get(settings, "source");
   if (auto t = get(settings, "ttl"); !t.empty()) {
-    if (!parse_number(t, &c.sender.ttl) || c.sender.ttl < 0 || c.sender.ttl > 255) throw fail("ttl must be 0..255: " + t);
+    if (!parse_number(t, &c.sender.ttl) || c.sender.ttl < 0 || c.sender.ttl > 255)
+      throw fail("ttl must be 0..255: " + t);
   }
   if (auto t = get(settings, "loopback"); !t.empty()) {
     if (!parse_bool(t, &c.sender.loopback)) throw fail("loopback must be on or off: " + t);
@@ -86,10 +87,12 @@ ChannelConfig make_channel(const std::string& name, const Settings& settings) {
   const auto j_text = get(settings, "j");
   const auto latency_text = get(settings, "latency");
   if (!j_text.empty() && !latency_text.empty()) throw fail("give j or latency, not both");
-  if (!j_text.empty() && (!parse_number(j_text, &c.j) || c.j == 0)) throw fail("j must be a whole number >= 1: " + j_text);
+  if (!j_text.empty() && (!parse_number(j_text, &c.j) || c.j == 0))
+    throw fail("j must be a whole number >= 1: " + j_text);
   if (!latency_text.empty()) {
     c.latency = common::parse_duration(latency_text);
-    if (!c.latency || c.latency->count() <= 0) throw fail("latency must be a duration above 0 (e.g. 500ms): " + latency_text);
+    if (!c.latency || c.latency->count() <= 0)
+      throw fail("latency must be a duration above 0 (e.g. 500ms): " + latency_text);
   }
   if (auto t = get(settings, "packet-size"); !t.empty()) {
     auto size = common::parse_size(t);
@@ -114,7 +117,8 @@ ChannelConfig make_channel(const std::string& name, const Settings& settings) {
     c.feature_angle_deg = angle;
   }
   if (auto t = get(settings, "drop"); !t.empty()) {
-    if (!parse_number(t, &c.drop) || !(c.drop >= 0 && c.drop < 1)) throw fail("drop must be a fraction 0 <= P < 1: " + t);
+    if (!parse_number(t, &c.drop) || !(c.drop >= 0 && c.drop < 1))
+      throw fail("drop must be a fraction 0 <= P < 1: " + t);
   }
   if (auto t = get(settings, "seed"); !t.empty()) {
     if (!parse_number(t, &c.seed)) throw fail("seed must be a whole number: " + t);
@@ -148,9 +152,13 @@ std::optional<CommandLine> parse_command_line(int argc, const char* const* argv,
   option("ttl", "multicast hops (default 1)")->type_name("N");
   option("loopback", "deliver to receivers on this host too (default on)")->type_name("on|off");
   option("source", "source address to send from")->type_name("IP");
-  option("rate", "bits per second counting IP and UDP headers (default 10M)")->check(common::rate_validator())->type_name("RATE");
+  option("rate", "bits per second counting IP and UDP headers (default 10M)")
+      ->check(common::rate_validator())
+      ->type_name("RATE");
   option("j", "base-mesh repetitions (sub-sequences) per cycle")->type_name("J");
-  option("latency", "pick the smallest j whose segment time is at most this")->check(common::duration_validator())->type_name("DURATION");
+  option("latency", "pick the smallest j whose segment time is at most this")
+      ->check(common::duration_validator())
+      ->type_name("DURATION");
   option("packet-size", "largest datagram, 512..65000 bytes (default 1200)")->type_name("BYTES");
   option("quant-bits", "quantization bits per axis for mesh input, 8..24 (default 16)")->type_name("B");
   option("base-faces", "base-mesh size for mesh input (default 1000)")->type_name("N");

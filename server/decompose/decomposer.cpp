@@ -79,9 +79,10 @@ Decomposition decompose(const Mesh& input, const DecomposeOptions& options, Deco
   mesh.update_face_normals();
 
   const FeatureStats features = detect_features(mesh, {options.feature_angle_deg, kMinFeaturePathEdges});
-  spdlog::info("features: {} edges ({} boundary), {} paths, {} vertices locked; noise rule dropped {} paths of {} edges",
-               features.feature_edges, features.boundary_edges, features.paths, features.locked_vertices,
-               features.dropped_paths, features.dropped_edges);
+  spdlog::info(
+      "features: {} edges ({} boundary), {} paths, {} vertices locked; noise rule dropped {} paths of {} edges",
+      features.feature_edges, features.boundary_edges, features.paths, features.locked_vertices, features.dropped_paths,
+      features.dropped_edges);
   if (options.stop && options.stop->load()) throw DecomposeStopped();
   std::vector<char> feature_vertex(mesh.n_vertices(), 0);
   for (auto v : mesh.vertices()) feature_vertex[static_cast<std::size_t>(v.idx())] = mesh.status(v).feature();
@@ -142,22 +143,24 @@ Decomposition decompose(const Mesh& input, const DecomposeOptions& options, Deco
     trace->removals.clear();
     trace->removals.reserve(removals.size());
     for (const auto& r : removals)
-      trace->removals.push_back({static_cast<std::uint32_t>(r.removed.idx()), static_cast<std::uint32_t>(r.kept.idx())});
+      trace->removals.push_back(
+          {static_cast<std::uint32_t>(r.removed.idx()), static_cast<std::uint32_t>(r.kept.idx())});
   }
 
   mesh.garbage_collection();
   stream.base = geometry::to_base_mesh(mesh, quantizer);
   if (trace) {
     trace->base_to_input.clear();
-    for (auto v : mesh.vertices()) trace->base_to_input.push_back(static_cast<std::uint32_t>(mesh.property(input_index, v)));
+    for (auto v : mesh.vertices())
+      trace->base_to_input.push_back(static_cast<std::uint32_t>(mesh.property(input_index, v)));
   }
   mesh.remove_property(input_index);
 
   summary.base_vertices = stream.base.positions.size();
   summary.base_faces = stream.base.faces.size();
   summary.stream_vertices = stream.vertices.size();
-  stream.chunk_size = static_cast<std::uint32_t>(options.chunk_size > 0 ? options.chunk_size
-                                                                        : std::max<std::size_t>(1, summary.base_vertices));
+  stream.chunk_size = static_cast<std::uint32_t>(
+      options.chunk_size > 0 ? options.chunk_size : std::max<std::size_t>(1, summary.base_vertices));
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (summary.stopped_early)
     spdlog::warn("decimation stopped early at {} faces (target {}): no legal collapse left", summary.base_faces,

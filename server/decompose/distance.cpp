@@ -31,7 +31,8 @@ double sq_distance_to_triangle(const Point& p, const Point& a, const Point& b, c
   // Outside an edge (or no area): the closest point lies on the boundary, so the nearest edge
   // is exact; only a point above the interior needs the projection.
   if (!(va > 0 && vb > 0 && vc > 0 && sum > 0))
-    return std::min({sq_distance_to_segment(p, a, b), sq_distance_to_segment(p, b, c), sq_distance_to_segment(p, a, c)});
+    return std::min(
+        {sq_distance_to_segment(p, a, b), sq_distance_to_segment(p, b, c), sq_distance_to_segment(p, a, c)});
   const double v = vb / sum, w = vc / sum;
   return (a + ab * v + ac * w - p).sqrnorm();
 }

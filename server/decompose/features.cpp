@@ -119,7 +119,8 @@ FeatureStats detect_features(Mesh& mesh, const FeatureOptions& options) {
                             valence[static_cast<std::size_t>(path.vertices.back())] == 1;
       if (!path.closed && !free_end) continue;
       for (std::size_t i = 0; i + 1 < path.vertices.size(); ++i) {
-        const auto h = mesh.find_halfedge(Mesh::VertexHandle(path.vertices[i]), Mesh::VertexHandle(path.vertices[i + 1]));
+        const auto h =
+            mesh.find_halfedge(Mesh::VertexHandle(path.vertices[i]), Mesh::VertexHandle(path.vertices[i + 1]));
         mesh.status(mesh.edge_handle(h)).set_feature(false);
       }
       ++stats.dropped_paths;

@@ -1,4 +1,5 @@
-// Guards the daemons together on loopback multicast: late tune-in, loss, server restart, SIGTERM, noise, and a rebuild that falls behind.
+// Guards the daemons together on loopback multicast: late tune-in, loss, server restart, SIGTERM, noise, and a rebuild
+// that falls behind.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -273,7 +274,8 @@ TEST_F(SlowRebuildLoopbackTest, DropsAtAFullQueueAreCountedAndLogged) {
   const auto count_warnings = [&] {
     const std::string log = log_of(dir_ / "c.log");
     std::size_t n = 0;
-    for (auto at = log.find("falling behind: "); at != std::string::npos; at = log.find("falling behind: ", at + 1)) ++n;
+    for (auto at = log.find("falling behind: "); at != std::string::npos; at = log.find("falling behind: ", at + 1))
+      ++n;
     return n;
   };
   const auto deadline = std::chrono::steady_clock::now() + 30s;

@@ -1,4 +1,5 @@
-// Guards the rebuild engine (issue 4): lossless and lossy rebuild quality on real models, feature edges, order independence, hostile points, ROI, memory.
+// Guards the rebuild engine (issue 4): lossless and lossy rebuild quality on real models, feature edges, order
+// independence, hostile points, ROI, memory.
 #include <gtest/gtest.h>
 
 #include <OpenMesh/Tools/Utils/MeshCheckerT.hh>
@@ -81,7 +82,8 @@ void feed(RebuildEngine& engine, const std::vector<client::StreamPoint>& points)
 
 bool mesh_is_valid(const Mesh& mesh) {
   std::ostringstream sink;
-  if (!OpenMesh::Utils::MeshCheckerT<Mesh>(mesh).check(OpenMesh::Utils::MeshCheckerT<Mesh>::CHECK_ALL, sink)) return false;
+  if (!OpenMesh::Utils::MeshCheckerT<Mesh>(mesh).check(OpenMesh::Utils::MeshCheckerT<Mesh>::CHECK_ALL, sink))
+    return false;
   for (auto v : mesh.vertices()) {
     const auto& p = mesh.point(v);
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) return false;
@@ -270,7 +272,9 @@ TEST(RebuildEngineQuality, RmsGrowsWithLossBunny00) { rms_grows_with_loss("bunny
 // Passes since 2026-12-14, when crease flips between two bad diagonals had to lower the crease
 // plus 0.35 × the normal variation (flip_criterion.cpp): elephant random 0.0245% against 0.0210%
 // (shuffle seeds 99-105: 1.16-1.34×; before, 0.052% against 0.024%, with 28 folds left).
-TEST(RebuildEngineQuality, RandomPermutationIsCloseToStreamOrderFandisk) { random_order_close_to_stream_order("fandisk"); }
+TEST(RebuildEngineQuality, RandomPermutationIsCloseToStreamOrderFandisk) {
+  random_order_close_to_stream_order("fandisk");
+}
 TEST(RebuildEngineQuality, RandomPermutationIsCloseToStreamOrderElephant) {
   random_order_close_to_stream_order("elephant");
 }
@@ -345,7 +349,8 @@ TEST(RebuildEngine, HostilePointsNeverBreakTheMesh) {
     for (auto v : base.vertices()) hostile.push_back({base.point(v), v.idx() % 2 == 0});
     for (auto e : base.edges()) {
       const auto h = base.halfedge_handle(e, 0);
-      hostile.push_back({(base.point(base.from_vertex_handle(h)) + base.point(base.to_vertex_handle(h))) * 0.5, e.idx() % 2 == 0});
+      hostile.push_back(
+          {(base.point(base.from_vertex_handle(h)) + base.point(base.to_vertex_handle(h))) * 0.5, e.idx() % 2 == 0});
     }
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(0, 1);
@@ -381,7 +386,8 @@ TEST(RebuildEngine, TinyMeshesAndEmptyBase) {
   EXPECT_EQ(engine.insert(Point(0.25, 0.25, 0), false), InsertResult::inserted);
   EXPECT_EQ(engine.insert(Point(0.25, 0.25, 0), false), InsertResult::coincident);
   EXPECT_EQ(engine.insert(Point(0.5, 0, 0), false), InsertResult::inserted);  // on a boundary edge: 1-to-2 split
-  EXPECT_EQ(engine.insert(Point(-0.5, -0.5, 0.3), false), InsertResult::rejected);  // beyond a corner: every split would fold
+  // Beyond a corner: every split would fold.
+  EXPECT_EQ(engine.insert(Point(-0.5, -0.5, 0.3), false), InsertResult::rejected);
   engine.insert(Point(0.1, 0.8, 0.5), true);  // no feature edge anywhere: treated as a normal point
   EXPECT_TRUE(mesh_is_valid(engine.mesh()));
   EXPECT_EQ(engine.mesh().n_vertices(), 6u);

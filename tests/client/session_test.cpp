@@ -140,7 +140,8 @@ TEST(SessionTest, TuneInMidCycleKeepsEarlyPacketsAndCompletesWithinOneCycle) {
   Session session;
   Collector c;
   std::size_t pushed = 0;
-  for (; pushed < n && session.state() != SessionState::complete; ++pushed) c.take(session.push(b.cycle[(start + pushed) % n]));
+  for (; pushed < n && session.state() != SessionState::complete; ++pushed)
+    c.take(session.push(b.cycle[(start + pushed) % n]));
   EXPECT_EQ(session.state(), SessionState::complete);
   EXPECT_EQ(pushed, n) << "every packet of one cycle is used, none waits for the next";
   EXPECT_FALSE(c.rank_twice);
@@ -236,7 +237,8 @@ TEST(SessionTest, RestartedServerTakesOverAndStartsOver) {
   ASSERT_EQ(session.state(), SessionState::complete);
   // The new server starts mid-cycle; nothing of the old one arrives any more.
   const std::size_t start = second.cycle.size() / 3;
-  for (std::size_t i = 0; i < 4 * second.cycle.size() && !(c.session_changes && session.state() == SessionState::complete); ++i)
+  for (std::size_t i = 0;
+       i < 4 * second.cycle.size() && !(c.session_changes && session.state() == SessionState::complete); ++i)
     c.take(session.push(second.cycle[(start + i) % second.cycle.size()]));
   EXPECT_EQ(c.session_changes, 1);
   EXPECT_EQ(session.session_id(), 200u);
@@ -334,14 +336,17 @@ TEST(SessionTest, EveryMalformedDatagramIsCountedAndDropped) {
   {
     auto absurd = a;
     absurd.chunks = a.chunks + 1000;
-    bad.push_back({"absurd announce (other id)", framed(proto::PacketType::announce, 99, 0, proto::encode_announce(absurd))});
-    bad.push_back({"different announce, same id", framed(proto::PacketType::announce, 21, 0, proto::encode_announce([&] {
-                                                           auto other = a;
-                                                           other.model_name = "forged";
-                                                           return other;
-                                                         }()))});
+    bad.push_back(
+        {"absurd announce (other id)", framed(proto::PacketType::announce, 99, 0, proto::encode_announce(absurd))});
+    bad.push_back(
+        {"different announce, same id", framed(proto::PacketType::announce, 21, 0, proto::encode_announce([&] {
+                                                 auto other = a;
+                                                 other.model_name = "forged";
+                                                 return other;
+                                               }()))});
   }
-  bad.push_back({"sequence past the cycle", framed(proto::PacketType::base, 21, a.packets_per_cycle, b.packets.base_fragments[0])});
+  bad.push_back({"sequence past the cycle",
+                 framed(proto::PacketType::base, 21, a.packets_per_cycle, b.packets.base_fragments[0])});
   {
     proto::VertexPacket p;
     p.packet_index = a.vertex_packets;  // past the announced count

@@ -1,4 +1,5 @@
-// Guards the verifying session: only datagrams signed by its key reach the state machine; unsigned and forged ones are counted.
+// Guards the verifying session: only datagrams signed by its key reach the state machine; unsigned and forged ones are
+// counted.
 #include <gtest/gtest.h>
 
 #include <map>

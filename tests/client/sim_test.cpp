@@ -114,7 +114,8 @@ TEST_F(SimTest, StreamFileInputAndMeshOutput) {
   const auto stream = server::decompose(load.mesh, options).stream;
   const auto bytes = proto::encode_stream_file(stream);
   const std::string mcs = (dir / "fandisk.mcs").string();
-  std::ofstream(mcs, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(mcs, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   const std::string out = (dir / "rebuilt.ply").string();
   const auto r = sim(mcs + " --order random --seed 4 --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.out;

@@ -1,4 +1,5 @@
-// Guards the §3.3.2 flip criterion: each rule on hand-made quads, the order in which they combine, and the no-fold-over guard.
+// Guards the §3.3.2 flip criterion: each rule on hand-made quads, the order in which they combine, and the no-fold-over
+// guard.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,5 @@
-// Guards the exact geometry primitives: the triangle–box SAT test and point–triangle / point–segment distances, against brute force.
+// Guards the exact geometry primitives: the triangle–box SAT test and point–triangle / point–segment distances, against
+// brute force.
 #include <gtest/gtest.h>
 
 #include <cmath>

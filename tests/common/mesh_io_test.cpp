@@ -31,14 +31,16 @@ TEST_F(MeshIo, ReadsAValidOff) {
 }
 
 TEST_F(MeshIo, TriangulatesPolygons) {
-  const auto load = meshcast::geometry::read_mesh(write("quad.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n"));
+  const auto load =
+      meshcast::geometry::read_mesh(write("quad.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n"));
   ASSERT_TRUE(load.ok()) << load.error;
   EXPECT_EQ(load.mesh.n_faces(), 2u);
 }
 
 TEST_F(MeshIo, RejectsTruncatedOff) {
-  for (const std::string& text : {std::string("OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3"),
-                                  std::string("OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n"), std::string("OFF\n4 2 0\n0 0 0\n1 0")}) {
+  for (const std::string& text :
+       {std::string("OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3"),
+        std::string("OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n"), std::string("OFF\n4 2 0\n0 0 0\n1 0")}) {
     const auto load = meshcast::geometry::read_mesh(write("truncated.off", text));
     EXPECT_FALSE(load.ok());
     EXPECT_NE(load.error.find("truncated"), std::string::npos) << load.error;
@@ -129,7 +131,8 @@ TEST_F(MeshIo, EveryFormatRoundTrips) {
   const auto back = meshcast::geometry::read_mesh(partial);
   ASSERT_TRUE(back.ok()) << back.error;
   EXPECT_EQ(back.mesh.n_faces(), model.mesh.n_faces() - 1);
-  EXPECT_FALSE(meshcast::geometry::write_mesh(model.mesh, (dir_ / "no/such/dir/x.ply").string(), MeshFormat::ply, &error));
+  EXPECT_FALSE(
+      meshcast::geometry::write_mesh(model.mesh, (dir_ / "no/such/dir/x.ply").string(), MeshFormat::ply, &error));
   EXPECT_FALSE(error.empty());
 }
 

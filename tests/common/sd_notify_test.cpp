@@ -1,4 +1,5 @@
-// Guards sd_notify: one datagram per message to a path or abstract NOTIFY_SOCKET, never blocking on a full queue, a no-op without a manager.
+// Guards sd_notify: one datagram per message to a path or abstract NOTIFY_SOCKET, never blocking on a full queue, a
+// no-op without a manager.
 #include "common/sd_notify.hpp"
 
 #include <gtest/gtest.h>
@@ -37,7 +38,8 @@ class NotifySocket {
   std::vector<std::string> drain() const {
     std::vector<std::string> out;
     char buf[512];
-    for (ssize_t n; (n = recv(fd_, buf, sizeof buf, MSG_DONTWAIT)) >= 0;) out.emplace_back(buf, static_cast<std::size_t>(n));
+    for (ssize_t n; (n = recv(fd_, buf, sizeof buf, MSG_DONTWAIT)) >= 0;)
+      out.emplace_back(buf, static_cast<std::size_t>(n));
     return out;
   }
 
@@ -52,7 +54,8 @@ TEST(SdNotify, SendsEachMessageAsOneDatagram) {
   meshcast::common::notify_status("joined 239.0.0.1");
   meshcast::common::notify_watchdog();
   meshcast::common::notify_stopping();
-  EXPECT_EQ(manager.drain(), (std::vector<std::string>{"READY=1", "STATUS=joined 239.0.0.1", "WATCHDOG=1", "STOPPING=1"}));
+  EXPECT_EQ(manager.drain(),
+            (std::vector<std::string>{"READY=1", "STATUS=joined 239.0.0.1", "WATCHDOG=1", "STOPPING=1"}));
 }
 
 TEST(SdNotify, AbstractSocketName) {

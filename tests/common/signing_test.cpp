@@ -1,4 +1,5 @@
-// Guards datagram signing: the signed frame layout, Ed25519 seal/verify, and the key files (modes, refusals, bad files).
+// Guards datagram signing: the signed frame layout, Ed25519 seal/verify, and the key files (modes, refusals, bad
+// files).
 #include "common/signing.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,5 @@
-// Guards the surface distance metric: zero on identical meshes, the exact offset of parallel planes (near and far), one-sidedness, determinism, the sampling budget.
+// Guards the surface distance metric: zero on identical meshes, the exact offset of parallel planes (near and far),
+// one-sidedness, determinism, the sampling budget.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -51,7 +52,8 @@ TEST(SurfaceDistance, OneSidedDistancesSeeAMissingHalf) {
   const auto d = surface_distance(half, full, 50000);
   EXPECT_NEAR(d.hausdorff_to_reference, 0, 1e-12);  // every point of the half lies on the full square
   EXPECT_NEAR(d.hausdorff_from_reference, 0.5 / std::sqrt(2.0), 1e-9);  // the far edge of the missing half
-  // RMS of the distance to the line x = 0.5 over the missing half, sqrt(∫ t² dt / 0.5 over [0,0.5]) weighted by half the area.
+  // RMS of the distance to the line x = 0.5 over the missing half, sqrt(∫ t² dt / 0.5 over [0,0.5]) weighted by half
+  // the area.
   const double rms_abs = std::sqrt(0.5 * (0.5 * 0.5 / 3));
   EXPECT_NEAR(d.rms_from_reference, rms_abs / std::sqrt(2.0), 2e-3);
   EXPECT_DOUBLE_EQ(d.rms, d.rms_from_reference);

@@ -1,4 +1,5 @@
-// Guards the voxel grid: exact nearest face and nearest feature edge against brute force, incremental add/remove, the resolution rule.
+// Guards the voxel grid: exact nearest face and nearest feature edge against brute force, incremental add/remove, the
+// resolution rule.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -51,7 +52,8 @@ double brute_face(const Mesh& mesh, const Point& p, const std::vector<bool>* pre
   for (auto f : mesh.faces()) {
     if (present && !(*present)[f.idx()]) continue;
     const auto c = face_corners(mesh, f);
-    best = std::min(best, closest_point_on_triangle(p, mesh.point(c[0]), mesh.point(c[1]), mesh.point(c[2])).squared_distance);
+    best = std::min(
+        best, closest_point_on_triangle(p, mesh.point(c[0]), mesh.point(c[1]), mesh.point(c[2])).squared_distance);
   }
   return best;
 }
@@ -129,10 +131,12 @@ TEST(VoxelGrid, TriangleIsListedExactlyWhereItMeetsAVoxel) {
         for (int x = 0; x < dims[0]; ++x) {
           const Point center(-pad + (x + 0.5) * cell, -pad + (y + 0.5) * cell, -pad + (z + 0.5) * cell);
           const bool listed = !grid.faces_at(center).empty();
-          if (meshcast::geometry::triangle_box_overlap(center, Point(1, 1, 1) * (0.5 * cell * (1 - 1e-6)), a, b, c)) {
+          const Point shrunk = Point(1, 1, 1) * (0.5 * cell * (1 - 1e-6));
+          const Point grown = Point(1, 1, 1) * (0.5 * cell * (1 + 1e-6));
+          if (meshcast::geometry::triangle_box_overlap(center, shrunk, a, b, c)) {
             ASSERT_TRUE(listed) << t << " voxel " << x << " " << y << " " << z;
             ++inside;
-          } else if (!meshcast::geometry::triangle_box_overlap(center, Point(1, 1, 1) * (0.5 * cell * (1 + 1e-6)), a, b, c)) {
+          } else if (!meshcast::geometry::triangle_box_overlap(center, grown, a, b, c)) {
             ASSERT_FALSE(listed) << t << " voxel " << x << " " << y << " " << z;
             ++outside;
           }

@@ -94,8 +94,8 @@ proto::FlipParams params(std::uint8_t choice) {
 
 bool consistent(const geometry::Mesh& mesh) {
   std::ostringstream sink;
-  if (!OpenMesh::Utils::MeshCheckerT<geometry::Mesh>(mesh).check(OpenMesh::Utils::MeshCheckerT<geometry::Mesh>::CHECK_ALL,
-                                                               sink))
+  if (!OpenMesh::Utils::MeshCheckerT<geometry::Mesh>(mesh).check(
+          OpenMesh::Utils::MeshCheckerT<geometry::Mesh>::CHECK_ALL, sink))
     return false;
   for (const auto v : mesh.vertices())
     for (int axis = 0; axis < 3; ++axis)
@@ -110,7 +110,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::uint8_t mode = in.u8();
   const auto flip = params(in.u8());
   const std::size_t expected = in.u16() % 1024;  // the grid is sized by it: keep runs fast
-  const proto::BaseMesh base = mode % 3 == 0 ? grid_base(3 + mode / 3 % 8) : mode % 3 == 1 ? octahedron() : arbitrary_base(in);
+  const proto::BaseMesh base = mode % 3 == 0   ? grid_base(3 + mode / 3 % 8)
+                               : mode % 3 == 1 ? octahedron()
+                                               : arbitrary_base(in);
   const proto::Quantizer quantizer(kBox, kBits);
   client::RebuildEngine engine(geometry::to_mesh(base, quantizer), kBox, flip, expected);
 

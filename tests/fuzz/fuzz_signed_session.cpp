@@ -71,7 +71,8 @@ Bytes make_datagram(std::uint8_t mode, std::span<const std::uint8_t> bytes) {
     case 0: return d;
     case 1: {
       // A broken signature: a forged copy of a genuine datagram.
-      const std::size_t at = d.size() - proto::kSignatureSize + (bytes.size() > 2 ? bytes[2] % proto::kSignatureSize : 0);
+      const std::size_t at =
+          d.size() - proto::kSignatureSize + (bytes.size() > 2 ? bytes[2] % proto::kSignatureSize : 0);
       d[at] ^= bytes.size() > 3 ? (bytes[3] | 1u) : 1u;
       return d;
     }
@@ -80,7 +81,8 @@ Bytes make_datagram(std::uint8_t mode, std::span<const std::uint8_t> bytes) {
       const std::size_t payload = d.size() - proto::kHeaderSize - proto::kTrailerSize - proto::kSignatureSize;
       if (payload == 0 || bytes.size() < 4) return d;
       const std::size_t at = bytes[2] % payload;
-      for (std::size_t i = 3; i < bytes.size() && at + i - 3 < payload; ++i) d[proto::kHeaderSize + at + i - 3] ^= bytes[i];
+      for (std::size_t i = 3; i < bytes.size() && at + i - 3 < payload; ++i)
+        d[proto::kHeaderSize + at + i - 3] ^= bytes[i];
       fix_crc(d);
       return d;
     }
@@ -110,7 +112,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzzing::for_each_record(data, size, [&](std::uint8_t mode, std::span<const std::uint8_t> bytes) {
     const auto datagram = make_datagram(mode, bytes);
     const auto event = session.push(datagram);
-    if (!k.genuine.count(datagram)) check(event.verdict != client::Verdict::accepted && event.verdict != client::Verdict::held);
+    if (!k.genuine.count(datagram))
+      check(event.verdict != client::Verdict::accepted && event.verdict != client::Verdict::held);
     if (event.base) check(*event.base == k.bases[0] || *event.base == k.bases[1]);
     for (const auto& packet : event.vertices) check(k.vertex_payloads.count(proto::encode_vertex_packet(packet)) == 1);
     checks.after(session, event, options.buffer_bytes);

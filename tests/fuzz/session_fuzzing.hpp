@@ -71,7 +71,8 @@ class SessionChecks {
     if (const auto* a = session.announce()) {
       check(session.vertex_packets_received() <= a->vertex_packets);
       check(session.vertices_received() <= a->stream_vertices);
-      if (session.state() == client::SessionState::complete) check(session.vertex_packets_received() == a->vertex_packets);
+      if (session.state() == client::SessionState::complete)
+        check(session.vertex_packets_received() == a->vertex_packets);
     }
   }
 

@@ -79,7 +79,8 @@ TEST_P(SpatialOrder, KeepsEveryVertexAndOrientedFace) {
 }
 
 // fandisk is closed, mech-holes-shark has boundaries, elephant is a scan.
-INSTANTIATE_TEST_SUITE_P(Models, SpatialOrder, ::testing::Values("fandisk.off", "mech-holes-shark.off", "elephant.off"));
+INSTANTIATE_TEST_SUITE_P(Models, SpatialOrder,
+                         ::testing::Values("fandisk.off", "mech-holes-shark.off", "elephant.off"));
 
 TEST(VertexHeap, PopsInKeyThenIndexOrderUnderRandomUpdates) {
   constexpr int kVertices = 500;

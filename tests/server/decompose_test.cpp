@@ -44,7 +44,8 @@ double tri_dist(const Point& p, const Point& a, const Point& b, const Point& c) 
   const double nn = n | n;
   if (nn > 0) {
     const Point q = p - n * (((p - a) | n) / nn);
-    const bool inside = (((b - a) % (q - a)) | n) >= 0 && (((c - b) % (q - b)) | n) >= 0 && (((a - c) % (q - c)) | n) >= 0;
+    const bool inside =
+        (((b - a) % (q - a)) | n) >= 0 && (((c - b) % (q - b)) | n) >= 0 && (((a - c) % (q - c)) | n) >= 0;
     if (inside) return (p - q).norm();
   }
   return std::min({seg_dist(p, a, b), seg_dist(p, b, c), seg_dist(p, c, a)});
@@ -178,7 +179,8 @@ Replay replay_and_check(const Decomposition& d, const DecomposeTrace& trace) {
   for (auto e : m.edges()) {
     if (m.status(e).deleted() || !m.status(e).feature()) continue;
     const auto g = m.halfedge_handle(e, 0);
-    const auto a = static_cast<std::uint32_t>(m.from_vertex_handle(g).idx()), b = static_cast<std::uint32_t>(m.to_vertex_handle(g).idx());
+    const auto a = static_cast<std::uint32_t>(m.from_vertex_handle(g).idx()),
+               b = static_cast<std::uint32_t>(m.to_vertex_handle(g).idx());
     replay_edges.insert({std::min(a, b), std::max(a, b)});
   }
   for (const auto& e : base.feature_edges) {

@@ -101,7 +101,8 @@ TEST_F(PrepCli, BadUsageExits2) {
 
 TEST_F(PrepCli, WritesStreamAndSummary) {
   const auto out = (dir_ / "elephant.mcs").string();
-  const auto run = prep(std::string(MESHCAST_TEST_DATA) + "/elephant.off -o " + out + " --base-faces 600 --log-level warn");
+  const auto run =
+      prep(std::string(MESHCAST_TEST_DATA) + "/elephant.off -o " + out + " --base-faces 600 --log-level warn");
   ASSERT_EQ(run.code, 0) << run.err;
   const auto summary = nlohmann::json::parse(run.out);
   for (const char* key : {"input_vertices", "input_faces", "base_vertices", "base_faces", "stream_vertices",

@@ -45,9 +45,9 @@ std::string error_of(const std::vector<std::string>& args) {
 
 TEST(ServerConfigTest, CommandLineMakesOneChannel) {
   const auto config = resolve_config(parse({"--model", "m.mcs", "--group", "239.255.0.9:6000", "--rate", "2.5M",
-                                            "--latency", "250ms", "--ttl", "4", "--loopback", "off",
-                                            "--packet-size", "1400", "--quant-bits", "12", "--drop", "0.25",
-                                            "--seed", "42", "--cycles", "3", "--interface", "127.0.0.1", "--log-level", "debug"}));
+                                            "--latency", "250ms", "--ttl", "4", "--loopback", "off", "--packet-size",
+                                            "1400", "--quant-bits", "12", "--drop", "0.25", "--seed", "42", "--cycles",
+                                            "3", "--interface", "127.0.0.1", "--log-level", "debug"}));
   ASSERT_EQ(config.channels.size(), 1u);
   const auto& c = config.channels[0];
   EXPECT_EQ(config.log_level, "debug");

@@ -460,7 +460,8 @@ TEST(ServerLoopbackTest, BadInputIsOneLineAndExitTwo) {
   TempDir dir;
   make_model(dir, "ok.mcs", 7, 100);
   write_file(dir / "bad.mcs", {1, 2, 3, 4, 5});
-  write_text(dir / "bad.conf", "[a]\nmodel = \"" + (dir / "ok.mcs").string() + "\"\ngroup = \"239.255.1.1:5000\"\nrat = 5M\n");
+  write_text(dir / "bad.conf",
+             "[a]\nmodel = \"" + (dir / "ok.mcs").string() + "\"\ngroup = \"239.255.1.1:5000\"\nrat = 5M\n");
   const std::string ok = (dir / "ok.mcs").string();
   const std::map<std::string, std::vector<std::string>> cases{
       {"not multicast", {"--model", ok, "--group", "10.1.2.3:5000"}},
@@ -531,7 +532,8 @@ TEST(ServerLoopbackTest, Ipv6GroupInANetworkNamespace) {
   close(report[1]);
   std::string message;
   char buffer[4096];
-  for (ssize_t n; (n = read(report[0], buffer, sizeof buffer)) > 0;) message.append(buffer, static_cast<std::size_t>(n));
+  for (ssize_t n; (n = read(report[0], buffer, sizeof buffer)) > 0;)
+    message.append(buffer, static_cast<std::size_t>(n));
   close(report[0]);
   int status = 0;
   waitpid(child, &status, 0);
@@ -577,7 +579,8 @@ TEST(ServerLoopbackTest, NotifiesTheServiceManager) {
   bool stopping_sent = false;
   const auto deadline = Clock::now() + 20s;
   while (Clock::now() < deadline) {
-    if (!stopping_sent && seen["READY=1"] > 0 && seen["WATCHDOG=1"] >= 2 && status.find("cycles") != std::string::npos) {
+    if (!stopping_sent && seen["READY=1"] > 0 && seen["WATCHDOG=1"] >= 2 &&
+        status.find("cycles") != std::string::npos) {
       daemon.signal(SIGTERM);
       stopping_sent = true;
     }
@@ -714,7 +717,9 @@ TEST(ServerLoopbackTest, ExtendsTheStartTimeoutWhilePreparing) {
   close(fd);
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
-  const auto at = [&](const std::string& m) { return std::find(messages.begin(), messages.end(), m) - messages.begin(); };
+  const auto at = [&](const std::string& m) {
+    return std::find(messages.begin(), messages.end(), m) - messages.begin();
+  };
   ASSERT_LT(at("READY=1"), static_cast<long>(messages.size())) << daemon.log();
   EXPECT_LT(at("EXTEND_TIMEOUT_USEC=30000000"), at("READY=1"));
   EXPECT_LT(at("STATUS=preparing the models"), at("READY=1"));
