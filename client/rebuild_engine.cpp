@@ -361,7 +361,7 @@ void RebuildEngine::enqueue(Mesh::EdgeHandle e) {
   queue_.push_back(e);
 }
 
-// Also after a flip budget ran out, with edges still waiting.
+// Empties the queue and unmarks its edges: a flip budget that ran out leaves some still waiting.
 void RebuildEngine::clear_queue() {
   for (auto e : queue_) mesh_.status(e).set_tagged(false);
   queue_.clear();
