@@ -98,40 +98,33 @@ std::string to_prometheus(const StatusReport& r) {
   out << "# HELP meshcast_client_state 1 for the state the session is in.\n"
       << "# TYPE meshcast_client_state gauge\n";
   for (const char* s : states) out << "meshcast_client_state{state=\"" << s << "\"} " << (r.state == s ? 1 : 0) << '\n';
-  metric("sessions_total", "counter", "Sessions adopted.", static_cast<double>(r.sessions));
-  metric("vertices_inserted", "gauge", "Stream vertices inserted into the mesh.",
-         static_cast<double>(r.vertices_inserted));
-  metric("vertices_received", "gauge", "Distinct stream vertices received.", static_cast<double>(r.vertices_received));
-  metric("vertices_total", "gauge", "Stream vertices the announcement promises.",
-         static_cast<double>(r.vertices_total));
-  metric("mesh_vertices", "gauge", "Vertices of the rebuilt mesh.", static_cast<double>(r.mesh_vertices));
-  metric("mesh_faces", "gauge", "Faces of the rebuilt mesh.", static_cast<double>(r.mesh_faces));
-  metric("packets_received_total", "counter", "Datagrams received.", static_cast<double>(r.packets_received));
-  metric("packets_accepted_total", "counter", "Datagrams that carried new information.",
-         static_cast<double>(r.packets_accepted));
-  metric("packets_duplicate_total", "counter", "Datagrams already seen.", static_cast<double>(r.packets_duplicate));
-  metric("packets_invalid_total", "counter", "Datagrams dropped as invalid.", static_cast<double>(r.packets_invalid));
-  metric("packets_other_session_total", "counter", "Valid datagrams of another session.",
-         static_cast<double>(r.packets_other_session));
-  metric("packets_lost_estimate_total", "counter", "Datagrams missing from the cycle sequence.",
-         static_cast<double>(r.packets_lost_estimate));
-  metric("packets_buffer_dropped_total", "counter", "Early datagrams beyond the buffer cap.",
-         static_cast<double>(r.packets_buffer_dropped));
-  metric("packets_unsigned_total", "counter", "Unsigned datagrams dropped by a verifying client.",
-         static_cast<double>(r.packets_unsigned));
-  metric("packets_forged_total", "counter", "Datagrams whose signature failed verification.",
-         static_cast<double>(r.packets_forged));
-  metric("queue_drops_total", "counter", "Datagrams dropped between socket and rebuild thread.",
-         static_cast<double>(r.queue_drops));
-  metric("kernel_drops_total", "counter", "Datagrams the kernel dropped (socket buffer full).",
-         static_cast<double>(r.kernel_drops));
-  metric("snapshots_written_total", "counter", "Snapshot files written.", static_cast<double>(r.snapshots_written));
-  metric("memory_bytes", "gauge", "Rebuild engine memory estimate.", static_cast<double>(r.memory_bytes));
-  if (r.seconds_to_first_packet)
-    metric("seconds_to_first_packet", "gauge", "Start to first datagram.", *r.seconds_to_first_packet);
-  if (r.seconds_to_base) metric("seconds_to_base", "gauge", "Start to base mesh complete.", *r.seconds_to_base);
-  if (r.seconds_to_complete) metric("seconds_to_complete", "gauge", "Start to model complete.", *r.seconds_to_complete);
-  metric("updated_timestamp_seconds", "gauge", "When this file was written.", r.updated_at);
+  auto counter = [&](const char* name, const char* help, std::uint64_t n) {
+    metric(name, "counter", help, static_cast<double>(n));
+  };
+  auto gauge = [&](const char* name, const char* help, double value) { metric(name, "gauge", help, value); };
+  counter("sessions_total", "Sessions adopted.", r.sessions);
+  gauge("vertices_inserted", "Stream vertices inserted into the mesh.", static_cast<double>(r.vertices_inserted));
+  gauge("vertices_received", "Distinct stream vertices received.", static_cast<double>(r.vertices_received));
+  gauge("vertices_total", "Stream vertices the announcement promises.", static_cast<double>(r.vertices_total));
+  gauge("mesh_vertices", "Vertices of the rebuilt mesh.", static_cast<double>(r.mesh_vertices));
+  gauge("mesh_faces", "Faces of the rebuilt mesh.", static_cast<double>(r.mesh_faces));
+  counter("packets_received_total", "Datagrams received.", r.packets_received);
+  counter("packets_accepted_total", "Datagrams that carried new information.", r.packets_accepted);
+  counter("packets_duplicate_total", "Datagrams already seen.", r.packets_duplicate);
+  counter("packets_invalid_total", "Datagrams dropped as invalid.", r.packets_invalid);
+  counter("packets_other_session_total", "Valid datagrams of another session.", r.packets_other_session);
+  counter("packets_lost_estimate_total", "Datagrams missing from the cycle sequence.", r.packets_lost_estimate);
+  counter("packets_buffer_dropped_total", "Early datagrams beyond the buffer cap.", r.packets_buffer_dropped);
+  counter("packets_unsigned_total", "Unsigned datagrams dropped by a verifying client.", r.packets_unsigned);
+  counter("packets_forged_total", "Datagrams whose signature failed verification.", r.packets_forged);
+  counter("queue_drops_total", "Datagrams dropped between socket and rebuild thread.", r.queue_drops);
+  counter("kernel_drops_total", "Datagrams the kernel dropped (socket buffer full).", r.kernel_drops);
+  counter("snapshots_written_total", "Snapshot files written.", r.snapshots_written);
+  gauge("memory_bytes", "Rebuild engine memory estimate.", static_cast<double>(r.memory_bytes));
+  if (const auto s = r.seconds_to_first_packet) gauge("seconds_to_first_packet", "Start to first datagram.", *s);
+  if (r.seconds_to_base) gauge("seconds_to_base", "Start to base mesh complete.", *r.seconds_to_base);
+  if (r.seconds_to_complete) gauge("seconds_to_complete", "Start to model complete.", *r.seconds_to_complete);
+  gauge("updated_timestamp_seconds", "When this file was written.", r.updated_at);
   return out.str();
 }
 
