@@ -17,14 +17,26 @@
 namespace meshcast::server {
 
 // Legal only if, after the collapse v0 -> v1, every triangle the collapse did not change is
-// strictly farther from p0 than the nearest changed one, and, when v0 is a feature vertex, every
-// other feature edge is strictly farther from p0 than the new feature edge (v1, v2). Exact: a grid
-// of all faces, kept current through preprocess/postprocess_collapse, bounds the search.
+// farther from p0 than kMargin times the nearest changed one, and, when v0 is a feature vertex,
+// every other feature edge is strictly farther from p0 than the new feature edge (v1, v2). Exact:
+// a grid of all faces, kept current through preprocess/postprocess_collapse, bounds the search.
+//
+// Why a margin for triangles: the client meets p0 in a mesh with the same vertices but its own
+// connectivity (the flips' normal form, not the collapses'), so its nearest triangle can be a
+// little farther than the one the collapse made. Without the margin, fandisk × Loop⁴ had a point
+// on a ledge 0.04 from a wall across a gap; the client put it into the wall, a spike no later
+// flip undid (lossless rebuild: Hausdorff 1.35%, RMS 0.0146%; with a margin of 1.1, 0.0044% and
+// 0.00015%, and 2 more base vertices). A larger margin changes more collapses for nothing: 1.5
+// made elephant's lossless RMS 9% worse. Feature edges need none: they are never flipped, so
+// the client's feature edges are the collapses' own.
 template <class MeshT>
 class ModReinsertionT : public OpenMesh::Decimater::ModBaseT<MeshT> {
  public:
   DECIMATING_MODULE(ModReinsertionT, MeshT, Reinsertion);
   static_assert(std::is_same_v<MeshT, geometry::Mesh>, "the face grid works on geometry::Mesh");
+
+  // Every unchanged triangle must be farther than this times the nearest changed one.
+  static constexpr double kMargin = 1.1;
 
   explicit ModReinsertionT(MeshT& mesh) : Base(mesh, true), mesh_(Base::mesh()) {}
 
@@ -51,13 +63,14 @@ class ModReinsertionT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     const auto in_ring = [&](typename MeshT::FaceHandle f) {
       return std::find(ring_.begin(), ring_.end(), f) != ring_.end();
     };
-    // §3.4: any unchanged triangle at least as close would take the vertex on reinsertion.
-    if (search(ci.p0, d_new, [&](typename MeshT::FaceHandle f) {
+    // §3.4: an unchanged triangle about as close could take the vertex on reinsertion.
+    const double d_other = kMargin * kMargin * d_new;
+    if (search(ci.p0, d_other, [&](typename MeshT::FaceHandle f) {
           if (in_ring(f)) return false;
           geometry::Point p[3];
           int i = 0;
           for (auto v : mesh_.fv_range(f)) p[i++] = mesh_.point(v);
-          return sq_distance_to_triangle(ci.p0, p[0], p[1], p[2]) <= d_new;
+          return sq_distance_to_triangle(ci.p0, p[0], p[1], p[2]) <= d_other;
         }))
       return float(Base::ILLEGAL_COLLAPSE);
     if (!mesh_.status(ci.v0).feature()) return float(Base::LEGAL_COLLAPSE);

@@ -17,12 +17,15 @@
 #include "proto/stream_file.hpp"
 #include "server/decompose/decomposer.hpp"
 #include "server/decompose/features.hpp"
+#include "server/decompose/mod_reinsertion.hpp"
 
 namespace {
 
 using meshcast::geometry::Mesh;
 using meshcast::geometry::Point;
 using namespace meshcast::server;
+
+constexpr double kMargin = ModReinsertionT<Mesh>::kMargin;
 
 Mesh load(const std::string& name) {
   auto loaded = meshcast::geometry::read_mesh(std::string(MESHCAST_TEST_DATA) + "/" + name);
@@ -134,10 +137,10 @@ Replay replay_and_check(const Decomposition& d, const DecomposeTrace& trace) {
         const double g = std::max({lo[a] - p0[a], 0.0, p0[a] - hi[a]});
         box += g * g;
       }
-      if (std::sqrt(box) > changed) continue;
+      if (std::sqrt(box) > kMargin * changed) continue;
       other = std::min(other, tri_dist(p0, p[0], p[1], p[2]));
     }
-    EXPECT_LT(changed, other) << "removal " << out.removals << ": an unchanged triangle is as close";
+    EXPECT_LT(kMargin * changed, other) << "removal " << out.removals << ": an unchanged triangle is about as close";
     if (feature) {
       double target = seg_dist(p0, m.point(v1), m.point(v2)), nearest_other = std::numeric_limits<double>::infinity();
       for (auto e : m.edges()) {
