@@ -390,21 +390,22 @@ void RebuildEngine::touch(Mesh::FaceHandle f, bool listed) {
   touched_.push_back({f, listed, geometry::face_corners(mesh_, f)});
 }
 
-// Each recorded face leaves the grid once, by the corners it was listed with, and enters
-// it once, by its final corners: the same lists as removing and adding on every change.
+// Each recorded face moves in the grid once, from the corners it was listed with to its final
+// ones (only the voxels that differ change; a split's face keeps part of its old place): the
+// same lists as removing and adding on every change.
 void RebuildEngine::update_grid() {
   for (auto& t : touched_) {
     mesh_.status(t.face).set_tagged2(false);
-    if (!t.listed) continue;
-    if (geometry::face_corners(mesh_, t.face) == t.corners) {
-      t.face = Mesh::FaceHandle();  // flipped back to where it was: the grid is right already
+    if (!t.listed) {
+      grid_.add(mesh_, t.face);
       continue;
     }
-    grid_.remove(static_cast<std::uint32_t>(t.face.idx()), mesh_.point(t.corners[0]), mesh_.point(t.corners[1]),
-                 mesh_.point(t.corners[2]));
+    const auto now = geometry::face_corners(mesh_, t.face);
+    if (now == t.corners) continue;  // flipped back to where it was: the grid is right already
+    const auto id = static_cast<std::uint32_t>(t.face.idx());
+    grid_.move(id, {mesh_.point(t.corners[0]), mesh_.point(t.corners[1]), mesh_.point(t.corners[2])},
+               {mesh_.point(now[0]), mesh_.point(now[1]), mesh_.point(now[2])});
   }
-  for (const auto& t : touched_)
-    if (t.face.is_valid()) grid_.add(mesh_, t.face);
   touched_.clear();
 }
 

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "common/mesh.hpp"
@@ -52,6 +53,8 @@ class VoxelGrid {
   // corners as add (positions never move, so call it before a split or flip changes the face).
   void add(std::uint32_t id, const Point& a, const Point& b, const Point& c);
   void remove(std::uint32_t id, const Point& a, const Point& b, const Point& c);
+  // The face `id` had corners `was` and has `now`: only the voxels that differ are updated.
+  void move(std::uint32_t id, const std::array<Point, 3>& was, const std::array<Point, 3>& now);
   void add(const Mesh& mesh, Mesh::FaceHandle f);
   void remove(const Mesh& mesh, Mesh::FaceHandle f);
   void add_all(const Mesh& mesh);
@@ -94,6 +97,7 @@ class VoxelGrid {
   std::uint32_t next_stamp();
   template <typename Test>
   bool search(const Point& p, Test&& test, double& best);
+  void gather_corners(const Mesh& mesh, std::span<const std::uint32_t> ids);
 
   Point origin_{0, 0, 0};
   double cell_ = 1;
@@ -105,6 +109,11 @@ class VoxelGrid {
   std::size_t entries_ = 0;
   std::vector<std::uint32_t> stamps_;  // per face id: last query that looked at it
   std::uint32_t stamp_ = 0;
+  // Scratch, reused: a query's candidates, their halfedges and corners; move()'s voxel lists.
+  std::vector<std::uint32_t> batch_;
+  std::vector<Mesh::HalfedgeHandle> halfedges_;
+  std::vector<std::array<Mesh::VertexHandle, 3>> corners_;
+  std::vector<std::size_t> was_, now_;
 };
 
 }  // namespace meshcast::geometry

@@ -179,6 +179,42 @@ TEST(VoxelGrid, AddAndRemoveKeepTheQueryExact) {
   EXPECT_FALSE(grid.nearest_face(mesh, Point(0.5, 0.5, 0)));
 }
 
+// move() updates only the voxels that differ; the lists must end as a fresh add would leave them.
+TEST(VoxelGrid, MoveListsTheFaceExactlyWhereItNowLies) {
+  VoxelGrid grid(unit_box(), 0.05);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  auto corner_near = [&](const Point& o, double r) {
+    return o + Point(r * (u(rng) - 0.5), r * (u(rng) - 0.5), r * (u(rng) - 0.5));
+  };
+  std::array<Point, 3> was = {Point(0.5, 0.5, 0), Point(0.6, 0.5, 0), Point(0.5, 0.6, 0.01)};
+  grid.add(0, was[0], was[1], was[2]);
+  grid.add(1, Point(0.1, 0.1, 0), Point(0.9, 0.2, 0.05), Point(0.3, 0.8, -0.05));  // a bystander
+  for (int step = 0; step < 300; ++step) {
+    // Small moves share most voxels with the old triangle, large ones few; large triangles
+    // take the grid's grouped path (more than 128 voxels in their box).
+    const double r = step % 3 == 0 ? 0.8 : 0.08;
+    const Point o = corner_near(was[0], 0.1);
+    const std::array<Point, 3> now = {corner_near(o, r), corner_near(o, r), corner_near(o, r)};
+    grid.move(0, was, now);
+    VoxelGrid fresh(unit_box(), 0.05);
+    fresh.add(0, now[0], now[1], now[2]);
+    fresh.add(1, Point(0.1, 0.1, 0), Point(0.9, 0.2, 0.05), Point(0.3, 0.8, -0.05));
+    ASSERT_EQ(grid.entries(), fresh.entries()) << "step " << step;
+    const auto dims = grid.dims();
+    for (int z = 0; z < dims[2]; ++z)
+      for (int y = 0; y < dims[1]; ++y)
+        for (int x = 0; x < dims[0]; ++x) {
+          const Point center = Point(-0.01, -0.01, -0.2) + (Point(x, y, z) + Point(0.5, 0.5, 0.5)) * grid.cell_size();
+          auto listed = grid.faces_at(center), expected = fresh.faces_at(center);
+          std::sort(listed.begin(), listed.end());
+          std::sort(expected.begin(), expected.end());
+          ASSERT_EQ(listed, expected) << "step " << step << " voxel " << x << " " << y << " " << z;
+        }
+    was = now;
+  }
+}
+
 TEST(VoxelGrid, NearestFeatureEdgeMatchesBruteForce) {
   const Mesh mesh = height_field(30);
   VoxelGrid grid(unit_box(), 0.03);
