@@ -101,7 +101,6 @@ void VoxelGrid::init(const proto::Box& box, double cell_size) {
 void VoxelGrid::reserve(std::size_t faces) {
   // About 1.5 voxels per face late in the stream, in blocks that are on average 3/4 full.
   blocks_.reserve(faces * 2 / kBlockItems + 16);
-  stamps_.reserve(faces);
 }
 
 std::array<int, 3> VoxelGrid::cell_of(const Point& p) const {
@@ -265,7 +264,6 @@ void VoxelGrid::erase(std::size_t voxel, std::uint32_t id) {
 }
 
 void VoxelGrid::add(std::uint32_t id, const Point& a, const Point& b, const Point& c) {
-  if (id >= stamps_.size()) stamps_.resize(static_cast<std::size_t>(id) + 1, 0);
   for_each_voxel_of(a, b, c, [&](std::size_t v) { push(v, id); });
 }
 
@@ -310,14 +308,6 @@ void VoxelGrid::add_all(const Mesh& mesh) {
     if (!mesh.status(f).deleted()) add(mesh, f);
 }
 
-std::uint32_t VoxelGrid::next_stamp() {
-  if (++stamp_ == 0) {
-    std::fill(stamps_.begin(), stamps_.end(), 0u);
-    stamp_ = 1;
-  }
-  return stamp_;
-}
-
 // Shells of voxels around p's voxel until some face passes `test` (which lowers `best`, a
 // squared distance), then every voxel that meets the ball of radius sqrt(best) around p: a
 // closer face would have a point in that ball, hence be listed in one of those voxels. `test`
@@ -325,7 +315,7 @@ std::uint32_t VoxelGrid::next_stamp() {
 template <typename Test>
 bool VoxelGrid::search(const Point& p, Test&& test, double& best) {
   if (entries_ == 0) return false;
-  const std::uint32_t stamp = next_stamp();
+  int batch_voxels = 0;
   const auto c = cell_of(p);
   // Squared distance from p to voxel (x, y, z): a voxel farther than the best face so far
   // cannot list a closer one (a closer face has a point in the ball, which that voxel misses).
@@ -343,16 +333,17 @@ bool VoxelGrid::search(const Point& p, Test&& test, double& best) {
     if (best < std::numeric_limits<double>::infinity() && voxel_sq(x, y, z) > best) return;
     for (std::uint32_t k = heads_[index(x, y, z)]; k != kNone; k = blocks_[k].next) {
       const Block& b = blocks_[k];
-      for (std::uint32_t i = 0; i < b.count; ++i) {
-        const std::uint32_t id = b.items[i];
-        if (stamps_[id] == stamp) continue;
-        stamps_[id] = stamp;
-        batch_.push_back(id);
-      }
+      batch_.insert(batch_.end(), b.items, b.items + b.count);
     }
+    ++batch_voxels;
   };
   auto flush = [&] {
     if (batch_.empty()) return;
+    if (batch_voxels > 1) {  // a face listed in several voxels is tested once
+      std::sort(batch_.begin(), batch_.end());
+      batch_.erase(std::unique(batch_.begin(), batch_.end()), batch_.end());
+    }
+    batch_voxels = 0;
     test(std::span<const std::uint32_t>(batch_));
     batch_.clear();
   };
@@ -478,7 +469,7 @@ std::vector<std::uint32_t> VoxelGrid::faces_at(const Point& p) const {
 
 std::size_t VoxelGrid::memory_bytes() const {
   return heads_.capacity() * sizeof(std::uint32_t) + blocks_.capacity() * sizeof(Block) +
-         stamps_.capacity() * sizeof(std::uint32_t) + batch_.capacity() * sizeof(std::uint32_t) +
+         batch_.capacity() * sizeof(std::uint32_t) +
          halfedges_.capacity() * sizeof(Mesh::HalfedgeHandle) + corners_.capacity() * sizeof(corners_[0]) +
          (was_.capacity() + now_.capacity()) * sizeof(std::size_t);
 }

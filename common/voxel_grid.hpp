@@ -94,7 +94,6 @@ class VoxelGrid {
   void for_each_voxel_of(const Point& a, const Point& b, const Point& c, Visit&& visit) const;
   void push(std::size_t voxel, std::uint32_t id);
   void erase(std::size_t voxel, std::uint32_t id);
-  std::uint32_t next_stamp();
   template <typename Test>
   bool search(const Point& p, Test&& test, double& best);
   void gather_corners(const Mesh& mesh, std::span<const std::uint32_t> ids);
@@ -107,8 +106,6 @@ class VoxelGrid {
   std::vector<Block> blocks_;
   std::uint32_t free_ = kNone;
   std::size_t entries_ = 0;
-  std::vector<std::uint32_t> stamps_;  // per face id: last query that looked at it
-  std::uint32_t stamp_ = 0;
   // Scratch, reused: a query's candidates, their halfedges and corners; move()'s voxel lists.
   std::vector<std::uint32_t> batch_;
   std::vector<Mesh::HalfedgeHandle> halfedges_;
