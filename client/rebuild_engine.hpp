@@ -81,8 +81,8 @@ struct StreamPoint {
 // included) and the engine refuses vertices beyond 2 × max(expected_vertices, base
 // vertices) + 64 (`rejected`). Per vertex of the rebuilt mesh: OpenMesh's arrays take
 // 228 bytes (vertex 32, 3 edges × (2 halfedges × 20 + 4), 2 faces × 32 with the normal),
-// the voxel grid about 24 (block lists and heads; 252 in all on the 1M stream); see
-// memory_bytes().
+// the voxel grid about 20 (block lists, and the hash table of their heads; 248 in all on the
+// 1M stream); see memory_bytes().
 class RebuildEngine {
  public:
   RebuildEngine(geometry::Mesh base, const proto::Box& box, const proto::FlipParams& params,

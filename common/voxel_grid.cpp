@@ -11,7 +11,11 @@ namespace meshcast::geometry {
 
 namespace {
 
-constexpr double kMaxVoxels = 134217728.0;  // 2^27 heads: 512 MiB would be absurd; this is the hard ceiling
+// Only voxels that list something take memory (VoxelGrid::slots_), so the ceilings are on the
+// surface's voxels (A / h²: a base mesh's faces are listed in about that many) and, for the
+// 64-bit voxel index, on the box's.
+constexpr double kMaxSurfaceVoxels = 67108864.0;  // 2^26
+constexpr double kMaxVoxels = 1099511627776.0;    // 2^40
 
 bool finite_box(const proto::Box& box) {
   for (int a = 0; a < 3; ++a)
@@ -68,7 +72,8 @@ double VoxelGrid::cell_size_for(const proto::Box& raw_box, double surface_area, 
     for (int a = 0; a < 3; ++a) volume *= std::max(box.max[a] - box.min[a], diagonal(box) * 1e-3);
     h = std::cbrt(volume / faces);
   }
-  return cap_cell(box, h, std::min(kMaxVoxels, std::max(1.0, kMaxVoxelsPerFace * faces)));
+  if (surface_area > 0 && std::isfinite(surface_area)) h = std::max(h, std::sqrt(surface_area / kMaxSurfaceVoxels));
+  return cap_cell(box, h, kMaxVoxels);
 }
 
 VoxelGrid::VoxelGrid(const proto::Box& box, double surface_area, std::size_t expected_faces) {
@@ -85,14 +90,13 @@ void VoxelGrid::init(const proto::Box& box, double cell_size) {
   inv_cell_ = 1.0 / cell_;
   // A small pad keeps points on the box faces strictly inside the outer voxels.
   const double pad = std::max(diagonal(box) * 1e-6, 1e-300);
-  std::size_t total = 1;
   for (int a = 0; a < 3; ++a) {
     origin_[a] = box.min[a] - pad;
     const double extent = box.max[a] - box.min[a] + 2 * pad;
     dims_[a] = static_cast<int>(std::max(1.0, std::ceil(extent * inv_cell_)));
-    total *= static_cast<std::size_t>(dims_[a]);
   }
-  heads_.assign(total, kNone);
+  slots_.assign(16, Slot{});
+  used_ = 0;
   blocks_.clear();
   free_ = kNone;
   entries_ = 0;
@@ -101,6 +105,45 @@ void VoxelGrid::init(const proto::Box& box, double cell_size) {
 void VoxelGrid::reserve(std::size_t faces) {
   // About 1.5 voxels per face late in the stream, in blocks that are on average 3/4 full.
   blocks_.reserve(faces * 2 / kBlockItems + 16);
+  // Room for faces / 6 voxels within the table's load (a guess from the rule; it grows past it).
+  std::size_t slots = slots_.size();
+  while (slots * 3 / 4 < faces / 6) slots *= 2;
+  if (slots > slots_.size()) rehash(slots);
+}
+
+// Open addressing, linear probing, keys voxel + 1 (0 is an empty slot); a voxel stays a key
+// once it has listed something (the surface keeps coming back to the same voxels).
+std::uint32_t VoxelGrid::head(std::size_t voxel) const {
+  const std::uint64_t key = voxel + 1, mask = slots_.size() - 1;
+  for (std::uint64_t i = slot_of(key);; i = (i + 1) & mask) {
+    if (slots_[i].key == key) return slots_[i].head;
+    if (slots_[i].key == 0) return kNone;
+  }
+}
+
+std::uint32_t& VoxelGrid::head_slot(std::size_t voxel) {
+  if ((used_ + 1) * 4 > slots_.size() * 3) rehash(slots_.size() * 2);
+  const std::uint64_t key = voxel + 1, mask = slots_.size() - 1;
+  for (std::uint64_t i = slot_of(key);; i = (i + 1) & mask) {
+    if (slots_[i].key == key) return slots_[i].head;
+    if (slots_[i].key == 0) {
+      ++used_;
+      slots_[i] = {key, kNone};
+      return slots_[i].head;
+    }
+  }
+}
+
+void VoxelGrid::rehash(std::size_t slots) {
+  std::vector<Slot> old(slots, Slot{});
+  old.swap(slots_);
+  const std::uint64_t mask = slots_.size() - 1;
+  for (const Slot& s : old) {
+    if (s.key == 0) continue;
+    std::uint64_t i = slot_of(s.key);
+    while (slots_[i].key != 0) i = (i + 1) & mask;
+    slots_[i] = s;
+  }
 }
 
 std::array<int, 3> VoxelGrid::cell_of(const Point& p) const {
@@ -224,7 +267,8 @@ void VoxelGrid::for_each_voxel_of(const Point& a, const Point& b, const Point& c
 }
 
 void VoxelGrid::push(std::size_t voxel, std::uint32_t id) {
-  std::uint32_t head = heads_[voxel];
+  std::uint32_t& head_ref = head_slot(voxel);
+  std::uint32_t head = head_ref;
   if (head == kNone || blocks_[head].count == kBlockItems) {
     std::uint32_t fresh;
     if (free_ != kNone) {
@@ -236,7 +280,7 @@ void VoxelGrid::push(std::size_t voxel, std::uint32_t id) {
     }
     blocks_[fresh].next = head;
     blocks_[fresh].count = 0;
-    heads_[voxel] = head = fresh;
+    head_ref = head = fresh;
   }
   Block& b = blocks_[head];
   b.items[b.count++] = id;
@@ -244,7 +288,8 @@ void VoxelGrid::push(std::size_t voxel, std::uint32_t id) {
 }
 
 void VoxelGrid::erase(std::size_t voxel, std::uint32_t id) {
-  const std::uint32_t head = heads_[voxel];
+  std::uint32_t& head_ref = head_slot(voxel);
+  const std::uint32_t head = head_ref;
   for (std::uint32_t k = head; k != kNone; k = blocks_[k].next) {
     Block& b = blocks_[k];
     for (std::uint32_t i = 0; i < b.count; ++i) {
@@ -253,7 +298,7 @@ void VoxelGrid::erase(std::size_t voxel, std::uint32_t id) {
       Block& h = blocks_[head];
       b.items[i] = h.items[--h.count];
       if (h.count == 0) {
-        heads_[voxel] = h.next;
+        head_ref = h.next;
         h.next = free_;
         free_ = head;
       }
@@ -331,7 +376,7 @@ bool VoxelGrid::search(const Point& p, Test&& test, double& best) {
   };
   auto visit = [&](int x, int y, int z) {
     if (best < std::numeric_limits<double>::infinity() && voxel_sq(x, y, z) > best) return;
-    for (std::uint32_t k = heads_[index(x, y, z)]; k != kNone; k = blocks_[k].next) {
+    for (std::uint32_t k = head(index(x, y, z)); k != kNone; k = blocks_[k].next) {
       const Block& b = blocks_[k];
       batch_.insert(batch_.end(), b.items, b.items + b.count);
     }
@@ -462,13 +507,13 @@ std::optional<FeatureEdgeHit> VoxelGrid::nearest_feature_edge(const Mesh& mesh, 
 std::vector<std::uint32_t> VoxelGrid::faces_at(const Point& p) const {
   std::vector<std::uint32_t> out;
   const auto c = cell_of(p);
-  for (std::uint32_t k = heads_[index(c[0], c[1], c[2])]; k != kNone; k = blocks_[k].next)
+  for (std::uint32_t k = head(index(c[0], c[1], c[2])); k != kNone; k = blocks_[k].next)
     out.insert(out.end(), blocks_[k].items, blocks_[k].items + blocks_[k].count);
   return out;
 }
 
 std::size_t VoxelGrid::memory_bytes() const {
-  return heads_.capacity() * sizeof(std::uint32_t) + blocks_.capacity() * sizeof(Block) +
+  return slots_.capacity() * sizeof(Slot) + blocks_.capacity() * sizeof(Block) +
          batch_.capacity() * sizeof(std::uint32_t) +
          halfedges_.capacity() * sizeof(Mesh::HalfedgeHandle) + corners_.capacity() * sizeof(corners_[0]) +
          (was_.capacity() + now_.capacity()) * sizeof(std::size_t);

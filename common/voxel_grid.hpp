@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -33,12 +34,12 @@ std::array<Mesh::VertexHandle, 3> face_corners(const Mesh& mesh, Mesh::FaceHandl
 
 // Resolution rule: cubic voxels of edge h with h² = kFaceAreasPerVoxel · A / F, A the surface
 // area (the base mesh's) and F the expected final face count, so that a voxel's slice of the
-// surface holds about kFaceAreasPerVoxel final faces; the voxel count is capped at
-// kMaxVoxelsPerFace · F (and 2^27) by growing h, which bounds the grid's memory per face.
+// surface holds about kFaceAreasPerVoxel final faces. Only the voxels that list a face take
+// memory (a hash table of list heads), so the box's empty space costs nothing and h need not
+// grow with it; h is floored so that A / h² stays below 2^26.
 class VoxelGrid {
  public:
   static constexpr double kFaceAreasPerVoxel = 20.0;
-  static constexpr double kMaxVoxelsPerFace = 2.0;
 
   VoxelGrid() = default;
   // The box is padded a little; every face added must lie inside it (faces outside are
@@ -86,6 +87,7 @@ class VoxelGrid {
 
   void init(const proto::Box& box, double cell_size);
   std::array<int, 3> cell_of(const Point& p) const;
+  // A voxel's number in the box (x fastest): the key of its list head.
   std::size_t index(int x, int y, int z) const {
     return static_cast<std::size_t>(x) +
            static_cast<std::size_t>(dims_[0]) * (y + static_cast<std::size_t>(dims_[1]) * z);
@@ -102,7 +104,18 @@ class VoxelGrid {
   double cell_ = 1;
   double inv_cell_ = 1;
   std::array<int, 3> dims_{0, 0, 0};
-  std::vector<std::uint32_t> heads_;
+  struct Slot {
+    std::uint64_t key = 0;  // voxel index + 1; 0: empty
+    std::uint32_t head = kNone;
+  };
+  std::uint32_t head(std::size_t voxel) const;
+  std::uint32_t& head_slot(std::size_t voxel);  // inserts the voxel; valid until the next insert
+  void rehash(std::size_t slots);
+  std::uint64_t slot_of(std::uint64_t key) const {
+    return (key * 0x9E3779B97F4A7C15ull) >> (64 - std::countr_zero(slots_.size()));  // Fibonacci hashing
+  }
+  std::vector<Slot> slots_;  // a power of two, at most 3/4 used
+  std::size_t used_ = 0;
   std::vector<Block> blocks_;
   std::uint32_t free_ = kNone;
   std::size_t entries_ = 0;

@@ -274,12 +274,16 @@ TEST(VoxelGrid, ResolutionRuleAndCap) {
   box.max = {1, 1, 1};
   const double h = VoxelGrid::cell_size_for(box, 6.0, 60000);
   EXPECT_NEAR(h, std::sqrt(VoxelGrid::kFaceAreasPerVoxel * 6 / 60000), 1e-12);
-  // A huge surface area in a small box would ask for more voxels than the cap allows.
-  const double capped = VoxelGrid::cell_size_for(box, 1e-6, 1000000);
-  VoxelGrid grid(box, 1e-6, 1000000);
+  // A small surface in a large box: empty voxels cost nothing, so the rule holds (7,000³ voxels).
+  EXPECT_NEAR(VoxelGrid::cell_size_for(box, 1e-6, 1000), std::sqrt(VoxelGrid::kFaceAreasPerVoxel * 1e-6 / 1000),
+              1e-15);
+  // Absurd face counts meet the ceilings: at most 2^26 voxels' worth of surface...
+  EXPECT_NEAR(VoxelGrid::cell_size_for(box, 6.0, 10000000000), std::sqrt(6.0 / 67108864.0), 1e-12);
+  // ...and at most 2^40 voxels in the box (the voxel index's range).
+  VoxelGrid grid(box, 1e-12, 1000000);
   const auto d = grid.dims();
-  EXPECT_LE(double(d[0]) * d[1] * d[2], VoxelGrid::kMaxVoxelsPerFace * 1000000);
-  EXPECT_GT(capped, std::sqrt(VoxelGrid::kFaceAreasPerVoxel * 1e-6 / 1000000));
+  EXPECT_LE(double(d[0]) * d[1] * d[2], 1099511627776.0);
+  EXPECT_GT(grid.cell_size(), std::sqrt(VoxelGrid::kFaceAreasPerVoxel * 1e-12 / 1000000));
   // Hostile input: NaN box and zero area still give a usable grid.
   meshcast::proto::Box nan_box;
   nan_box.min = {std::nan(""), 0, 0};
