@@ -392,15 +392,37 @@ bool VoxelGrid::search(const Point& p, Test&& test, double& best) {
     test(std::span<const std::uint32_t>(batch_));
     batch_.clear();
   };
+  // Far from a small surface in a large box, the shells or the ball would pass more voxels
+  // than are listed: then every listed face is tested instead, which bounds a query by the
+  // grid's size, not the box's.
+  const double listed = static_cast<double>(std::max<std::size_t>(used_, 64));
+  auto count = [](const int* lo, const int* hi) {
+    double n = 1;
+    for (int a = 0; a < 3; ++a) n *= std::max(0, hi[a] - lo[a] + 1);
+    return n;
+  };
+  auto scan_all = [&] {
+    for (const Slot& slot : slots_)
+      for (std::uint32_t b = slot.key != 0 ? slot.head : kNone; b != kNone; b = blocks_[b].next)
+        batch_.insert(batch_.end(), blocks_[b].items, blocks_[b].items + blocks_[b].count);
+    batch_voxels = 2;
+    flush();
+    return best < std::numeric_limits<double>::infinity();
+  };
+  double visited = 0;
   int k = 0;
   for (;; ++k) {
-    int lo[3], hi[3];
+    int lo[3], hi[3], inner_lo[3], inner_hi[3];
     bool covers = true;
     for (int a = 0; a < 3; ++a) {
       lo[a] = std::max(c[a] - k, 0);
       hi[a] = std::min(c[a] + k, dims_[a] - 1);
+      inner_lo[a] = std::max(c[a] - k + 1, 0);
+      inner_hi[a] = std::min(c[a] + k - 1, dims_[a] - 1);
       covers = covers && c[a] - k <= 0 && c[a] + k >= dims_[a] - 1;
     }
+    visited += count(lo, hi) - (k > 0 ? count(inner_lo, inner_hi) : 0.0);
+    if (visited > listed) return scan_all();
     for (int z = lo[2]; z <= hi[2]; ++z)
       for (int y = lo[1]; y <= hi[1]; ++y) {
         const bool face_row = k == 0 || std::abs(z - c[2]) == k || std::abs(y - c[1]) == k;
@@ -417,6 +439,7 @@ bool VoxelGrid::search(const Point& p, Test&& test, double& best) {
   }
   const double r = std::sqrt(best);
   const auto lo = cell_of(p - Point(r, r, r)), hi = cell_of(p + Point(r, r, r));
+  if (count(lo.data(), hi.data()) > listed) return scan_all();
   for (int z = lo[2]; z <= hi[2]; ++z)
     for (int y = lo[1]; y <= hi[1]; ++y)
       for (int x = lo[0]; x <= hi[0]; ++x)

@@ -215,6 +215,26 @@ TEST(VoxelGrid, MoveListsTheFaceExactlyWhereItNowLies) {
   }
 }
 
+// A small surface in a huge box (10,000 voxels a side): a query far from it tests every listed
+// face instead of walking shells through millions of empty voxels, and stays exact.
+TEST(VoxelGrid, FarQueryInAHugeBoxIsExactAndBounded) {
+  const Mesh mesh = height_field(10);
+  meshcast::proto::Box box;
+  box.min = {-1e6, -1e6, -1e6};
+  box.max = {1e6, 1e6, 1e6};
+  VoxelGrid grid(box, 1.0, 2000);
+  ASSERT_GT(double(grid.dims()[0]) * grid.dims()[1] * grid.dims()[2], 1e11);
+  grid.add_all(mesh);
+  for (const Point& p : {Point(5e5, -3e5, 7e5), Point(-9e5, 9e5, -9e5), Point(0.5, 0.5, 3.0), Point(0.5, 0.5, 0)}) {
+    const auto hit = grid.nearest_face(mesh, p);
+    ASSERT_TRUE(hit);
+    EXPECT_DOUBLE_EQ(hit->squared_distance, brute_face(mesh, p)) << p;
+    const auto edge = grid.nearest_feature_edge(mesh, p);
+    ASSERT_TRUE(edge);
+    EXPECT_DOUBLE_EQ(edge->squared_distance, brute_feature(mesh, p)) << p;
+  }
+}
+
 TEST(VoxelGrid, NearestFeatureEdgeMatchesBruteForce) {
   const Mesh mesh = height_field(30);
   VoxelGrid grid(unit_box(), 0.03);
