@@ -308,6 +308,11 @@ void VoxelGrid::erase(std::size_t voxel, std::uint32_t id) {
   }
 }
 
+void VoxelGrid::append_list(std::uint32_t head, std::vector<std::uint32_t>& out) const {
+  for (std::uint32_t k = head; k != kNone; k = blocks_[k].next)
+    out.insert(out.end(), blocks_[k].items, blocks_[k].items + blocks_[k].count);
+}
+
 void VoxelGrid::add(std::uint32_t id, const Point& a, const Point& b, const Point& c) {
   for_each_voxel_of(a, b, c, [&](std::size_t v) { push(v, id); });
 }
@@ -376,10 +381,7 @@ bool VoxelGrid::search(const Point& p, Test&& test, double& best) {
   };
   auto visit = [&](int x, int y, int z) {
     if (best < std::numeric_limits<double>::infinity() && voxel_sq(x, y, z) > best) return;
-    for (std::uint32_t k = head(index(x, y, z)); k != kNone; k = blocks_[k].next) {
-      const Block& b = blocks_[k];
-      batch_.insert(batch_.end(), b.items, b.items + b.count);
-    }
+    append_list(head(index(x, y, z)), batch_);
     ++batch_voxels;
   };
   auto flush = [&] {
@@ -403,8 +405,7 @@ bool VoxelGrid::search(const Point& p, Test&& test, double& best) {
   };
   auto scan_all = [&] {
     for (const Slot& slot : slots_)
-      for (std::uint32_t b = slot.key != 0 ? slot.head : kNone; b != kNone; b = blocks_[b].next)
-        batch_.insert(batch_.end(), blocks_[b].items, blocks_[b].items + blocks_[b].count);
+      if (slot.key != 0) append_list(slot.head, batch_);
     batch_voxels = 2;
     flush();
     return best < std::numeric_limits<double>::infinity();
@@ -530,8 +531,7 @@ std::optional<FeatureEdgeHit> VoxelGrid::nearest_feature_edge(const Mesh& mesh, 
 std::vector<std::uint32_t> VoxelGrid::faces_at(const Point& p) const {
   std::vector<std::uint32_t> out;
   const auto c = cell_of(p);
-  for (std::uint32_t k = head(index(c[0], c[1], c[2])); k != kNone; k = blocks_[k].next)
-    out.insert(out.end(), blocks_[k].items, blocks_[k].items + blocks_[k].count);
+  append_list(head(index(c[0], c[1], c[2])), out);
   return out;
 }
 

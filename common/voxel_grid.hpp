@@ -96,6 +96,8 @@ class VoxelGrid {
   void for_each_voxel_of(const Point& a, const Point& b, const Point& c, Visit&& visit) const;
   void push(std::size_t voxel, std::uint32_t id);
   void erase(std::size_t voxel, std::uint32_t id);
+  // Appends the faces of the voxel list that starts at block `head` to `out`.
+  void append_list(std::uint32_t head, std::vector<std::uint32_t>& out) const;
   template <typename Test>
   bool search(const Point& p, Test&& test, double& best);
   void gather_corners(const Mesh& mesh, std::span<const std::uint32_t> ids);
