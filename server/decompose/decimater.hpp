@@ -16,10 +16,11 @@ namespace meshcast::server {
 // DecimaterT only re-evaluates a vertex when its one-ring changes, and at pop time checks only
 // topology. The §3.4 nearest-triangle rule depends on faces anywhere near the removed point, so
 // a collapse that was legal when heaped may not be when popped: this loop re-asks all modules
-// then, and re-heaps the vertex if the answer changed. It also orders a vertex's candidate
-// collapses by the priority module first and stops at the first legal one, so the costly binary
-// modules run about once per heap update instead of once per outgoing halfedge. Same result as
-// DecimaterT otherwise: the best legal target per vertex, the lowest priority first.
+// then, and re-heaps the vertex if the answer changed; when the heap runs dry, it asks every
+// vertex again. It also orders a vertex's candidate collapses by the priority module first and
+// stops at the first legal one, so the costly binary modules run about once per heap update
+// instead of once per outgoing halfedge. Same result as DecimaterT otherwise: the best legal
+// target per vertex, the lowest priority first.
 // (Heaping by the priority alone and checking only at pop time runs the modules less often, but
 // rebuilt bunny00 and elephant 1.4-30x worse: the keys must be those of legal collapses.)
 template <class MeshT>
@@ -169,32 +170,41 @@ std::size_t RecheckingDecimaterT<MeshT>::decimate_to_faces(std::size_t n_faces) 
     if (!mesh_.status(v).deleted()) heap_vertex(heap, v);
 
   std::vector<VertexHandle> support;
-  std::size_t collapses = 0;
-  for (std::size_t pops = 1; !heap.empty() && faces > n_faces; ++pops) {
-    if (stop_ && pops % 4096 == 0 && stop_->load(std::memory_order_relaxed)) {
-      stopped_ = true;
-      return collapses;
+  std::size_t collapses = 0, pops = 0;
+  // A vertex leaves the heap when nothing is legal for it, and comes back only when its
+  // one-ring changes. The reinsertion rule looks farther, so a collapse elsewhere can make it
+  // legal again: once the heap runs dry, every vertex is asked again, for as long as that finds
+  // collapses (fandisk x Loop^4 stopped at 38,166 faces without this, at 22,114 with it).
+  for (std::size_t swept_at = 0;; swept_at = collapses) {
+    while (!heap.empty() && faces > n_faces) {
+      if (stop_ && ++pops % 4096 == 0 && stop_->load(std::memory_order_relaxed)) {
+        stopped_ = true;
+        return collapses;
+      }
+      const VertexHandle v(heap.front());
+      heap.pop_front();
+      CollapseInfo ci(mesh_, target_[static_cast<std::size_t>(v.idx())]);
+      // The one change from DecimaterT: ask topology and every module again, since the mesh may
+      // have moved on, and look for another target if the answer changed.
+      if (!collapse_legal(ci) || this->collapse_priority(ci) < 0.0f) {
+        heap_vertex(heap, v);
+        continue;
+      }
+      support.clear();
+      for (auto w : mesh_.vv_range(ci.v0)) support.push_back(w);
+      faces -= (mesh_.is_boundary(ci.v0v1) || mesh_.is_boundary(ci.v1v0)) ? 1 : 2;
+      this->preprocess_collapse(ci);
+      mesh_.collapse(ci.v0v1);
+      ++collapses;
+      removals_.push_back({ci.v0, ci.v1});
+      if (mesh_.has_face_normals())
+        for (auto f : mesh_.vf_range(ci.v1)) mesh_.set_normal(f, mesh_.calc_face_normal(f));
+      this->postprocess_collapse(ci);
+      for (auto w : support) heap_vertex(heap, w);
     }
-    const VertexHandle v(heap.front());
-    heap.pop_front();
-    CollapseInfo ci(mesh_, target_[static_cast<std::size_t>(v.idx())]);
-    // The one change from DecimaterT: ask topology and every module again, since the mesh may
-    // have moved on, and look for another target if the answer changed.
-    if (!collapse_legal(ci) || this->collapse_priority(ci) < 0.0f) {
-      heap_vertex(heap, v);
-      continue;
-    }
-    support.clear();
-    for (auto w : mesh_.vv_range(ci.v0)) support.push_back(w);
-    faces -= (mesh_.is_boundary(ci.v0v1) || mesh_.is_boundary(ci.v1v0)) ? 1 : 2;
-    this->preprocess_collapse(ci);
-    mesh_.collapse(ci.v0v1);
-    ++collapses;
-    removals_.push_back({ci.v0, ci.v1});
-    if (mesh_.has_face_normals())
-      for (auto f : mesh_.vf_range(ci.v1)) mesh_.set_normal(f, mesh_.calc_face_normal(f));
-    this->postprocess_collapse(ci);
-    for (auto w : support) heap_vertex(heap, w);
+    if (faces <= n_faces || collapses == swept_at) break;
+    for (auto v : mesh_.vertices())
+      if (!mesh_.status(v).deleted()) heap_vertex(heap, v);
   }
   stopped_early_ = faces > n_faces;
   return collapses;
