@@ -177,7 +177,8 @@ std::size_t RecheckingDecimaterT<MeshT>::decimate_to_faces(std::size_t n_faces) 
   // collapses (fandisk x Loop^4 stopped at 38,166 faces without this, at 22,114 with it).
   for (std::size_t swept_at = 0;; swept_at = collapses) {
     while (!heap.empty() && faces > n_faces) {
-      if (stop_ && ++pops % 4096 == 0 && stop_->load(std::memory_order_relaxed)) {
+      ++pops;
+      if (stop_ && pops % 4096 == 0 && stop_->load(std::memory_order_relaxed)) {
         stopped_ = true;
         return collapses;
       }
