@@ -174,8 +174,11 @@ std::size_t RecheckingDecimaterT<MeshT>::decimate_to_faces(std::size_t n_faces) 
   // A vertex leaves the heap when nothing is legal for it, and comes back only when its
   // one-ring changes. The reinsertion rule looks farther, so a collapse elsewhere can make it
   // legal again: once the heap runs dry, every vertex is asked again, for as long as that finds
-  // collapses (fandisk x Loop^4 stopped at 38,166 faces without this, at 22,114 with it).
-  for (std::size_t swept_at = 0;; swept_at = collapses) {
+  // collapses (fandisk x Loop^4 stopped at 38,166 faces without this, at 22,114 with it, after
+  // sweeps that found 6,857, 990, 144, 35 and 0 more). At most kMaxSweeps, so that a chain of
+  // single finds cannot make it quadratic.
+  constexpr std::size_t kMaxSweeps = 8;
+  for (std::size_t swept_at = 0, sweeps = 0;; swept_at = collapses, ++sweeps) {
     while (!heap.empty() && faces > n_faces) {
       ++pops;
       if (stop_ && pops % 4096 == 0 && stop_->load(std::memory_order_relaxed)) {
@@ -203,7 +206,7 @@ std::size_t RecheckingDecimaterT<MeshT>::decimate_to_faces(std::size_t n_faces) 
       this->postprocess_collapse(ci);
       for (auto w : support) heap_vertex(heap, w);
     }
-    if (faces <= n_faces || collapses == swept_at) break;
+    if (faces <= n_faces || collapses == swept_at || sweeps == kMaxSweeps) break;
     for (auto v : mesh_.vertices())
       if (!mesh_.status(v).deleted()) heap_vertex(heap, v);
   }
