@@ -174,9 +174,9 @@ std::size_t RecheckingDecimaterT<MeshT>::decimate_to_faces(std::size_t n_faces) 
   // A vertex leaves the heap when nothing is legal for it, and comes back only when its
   // one-ring changes. The reinsertion rule looks farther, so a collapse elsewhere can make it
   // legal again: once the heap runs dry, every vertex is asked again, for as long as that finds
-  // collapses (fandisk x Loop^4 stopped at 38,166 faces without this, at 22,114 with it, after
-  // sweeps that found 6,857, 990, 144, 35 and 0 more). At most kMaxSweeps, so that a chain of
-  // single finds cannot make it quadratic.
+  // collapses (bench_rebuild's fandisk x Loop^4 stopped at 24,826 faces without this, at 14,444
+  // with it; on a copy saved as OFF, the sweeps found 6,857, 990, 144, 35 and 0). At most
+  // kMaxSweeps, so that a chain of single finds cannot make it quadratic.
   constexpr std::size_t kMaxSweeps = 8;
   for (std::size_t swept_at = 0, sweeps = 0;; swept_at = collapses, ++sweeps) {
     while (!heap.empty() && faces > n_faces) {
