@@ -166,9 +166,6 @@ std::size_t RecheckingDecimaterT<MeshT>::decimate_to_faces(std::size_t n_faces) 
 
   target_.assign(mesh_.n_vertices(), HalfedgeHandle());
   VertexHeap heap(mesh_.n_vertices());
-  for (auto v : mesh_.vertices())
-    if (!mesh_.status(v).deleted()) heap_vertex(heap, v);
-
   std::vector<VertexHandle> support;
   std::size_t collapses = 0, pops = 0;
   // A vertex leaves the heap when nothing is legal for it, and comes back only when its
@@ -176,9 +173,12 @@ std::size_t RecheckingDecimaterT<MeshT>::decimate_to_faces(std::size_t n_faces) 
   // legal again: once the heap runs dry, every vertex is asked again, for as long as that finds
   // collapses (bench_rebuild's fandisk x Loop^4 stopped at 24,826 faces without this, at 14,444
   // with it; on a copy saved as OFF, the sweeps found 6,857, 990, 144, 35 and 0). At most
-  // kMaxSweeps, so that a chain of single finds cannot make it quadratic.
+  // kMaxSweeps after the first, so that a chain of single finds cannot make it quadratic.
   constexpr std::size_t kMaxSweeps = 8;
-  for (std::size_t swept_at = 0, sweeps = 0;; swept_at = collapses, ++sweeps) {
+  for (std::size_t sweep = 0;; ++sweep) {
+    const std::size_t collapses_before = collapses;
+    for (auto v : mesh_.vertices())
+      if (!mesh_.status(v).deleted()) heap_vertex(heap, v);
     while (!heap.empty() && faces > n_faces) {
       ++pops;
       if (stop_ && pops % 4096 == 0 && stop_->load(std::memory_order_relaxed)) {
@@ -206,9 +206,7 @@ std::size_t RecheckingDecimaterT<MeshT>::decimate_to_faces(std::size_t n_faces) 
       this->postprocess_collapse(ci);
       for (auto w : support) heap_vertex(heap, w);
     }
-    if (faces <= n_faces || collapses == swept_at || sweeps == kMaxSweeps) break;
-    for (auto v : mesh_.vertices())
-      if (!mesh_.status(v).deleted()) heap_vertex(heap, v);
+    if (faces <= n_faces || collapses == collapses_before || sweep == kMaxSweeps) break;
   }
   stopped_early_ = faces > n_faces;
   return collapses;
