@@ -113,37 +113,30 @@ void VoxelGrid::reserve(std::size_t faces) {
 
 // Open addressing, linear probing, keys voxel + 1 (0 is an empty slot); a voxel stays a key
 // once it has listed something (the surface keeps coming back to the same voxels).
-std::uint32_t VoxelGrid::head(std::size_t voxel) const {
-  const std::uint64_t key = voxel + 1, mask = slots_.size() - 1;
-  for (std::uint64_t i = slot_of(key);; i = (i + 1) & mask) {
-    if (slots_[i].key == key) return slots_[i].head;
-    if (slots_[i].key == 0) return kNone;
-  }
+std::size_t VoxelGrid::probe(std::uint64_t key) const {
+  const std::uint64_t mask = slots_.size() - 1;
+  std::uint64_t i = slot_of(key);
+  while (slots_[i].key != key && slots_[i].key != 0) i = (i + 1) & mask;
+  return i;
 }
+
+std::uint32_t VoxelGrid::head(std::size_t voxel) const { return slots_[probe(voxel + 1)].head; }
 
 std::uint32_t& VoxelGrid::head_slot(std::size_t voxel) {
   if ((used_ + 1) * 4 > slots_.size() * 3) rehash(slots_.size() * 2);
-  const std::uint64_t key = voxel + 1, mask = slots_.size() - 1;
-  for (std::uint64_t i = slot_of(key);; i = (i + 1) & mask) {
-    if (slots_[i].key == key) return slots_[i].head;
-    if (slots_[i].key == 0) {
-      ++used_;
-      slots_[i] = {key, kNone};
-      return slots_[i].head;
-    }
+  Slot& slot = slots_[probe(voxel + 1)];
+  if (slot.key == 0) {
+    ++used_;
+    slot = {voxel + 1, kNone};
   }
+  return slot.head;
 }
 
 void VoxelGrid::rehash(std::size_t slots) {
   std::vector<Slot> old(slots, Slot{});
   old.swap(slots_);
-  const std::uint64_t mask = slots_.size() - 1;
-  for (const Slot& s : old) {
-    if (s.key == 0) continue;
-    std::uint64_t i = slot_of(s.key);
-    while (slots_[i].key != 0) i = (i + 1) & mask;
-    slots_[i] = s;
-  }
+  for (const Slot& s : old)
+    if (s.key != 0) slots_[probe(s.key)] = s;
 }
 
 std::array<int, 3> VoxelGrid::cell_of(const Point& p) const {

@@ -110,7 +110,8 @@ class VoxelGrid {
     std::uint64_t key = 0;  // voxel index + 1; 0: empty
     std::uint32_t head = kNone;
   };
-  std::uint32_t head(std::size_t voxel) const;
+  std::size_t probe(std::uint64_t key) const;  // key's slot, or the empty one where it would go
+  std::uint32_t head(std::size_t voxel) const;  // kNone for a voxel never listed
   std::uint32_t& head_slot(std::size_t voxel);  // inserts the voxel; valid until the next insert
   void rehash(std::size_t slots);
   std::uint64_t slot_of(std::uint64_t key) const {
