@@ -238,6 +238,8 @@ TEST(RebuildEngineQuality, HalfLossIsWithinTwiceTheLosslessCutElephant) { half_l
 // (Hausdorff 0.086%). The bound is about which points arrive: the original mesh decimated
 // (quadric) onto exactly the received set reaches 0.01363%, onto the cut's 0.00451% (ratio
 // 3.03), so a rebuild that nears that oracle on both moves away from the 2× bound.
+// Measured 2026-12-18: sparing the stream's first 5% from the loss (as a broadcast that sent
+// its coarse vertices more often would) gives 1.94 at seed 42 (seeds 1, 2: 1.83, 1.89).
 TEST(RebuildEngineQuality, DISABLED_HalfLossIsWithinTwiceTheLosslessCutBunny00) {
   half_loss_within_twice_the_cut("bunny00", 100000);
 }
@@ -260,6 +262,11 @@ TEST(RebuildEngineQuality, DISABLED_HalfLossIsWithinTwiceTheLosslessCutBunny00) 
 // The cut is prep's own order, so it gets the points that matter first: the original mesh
 // decimated (quadric, locked to the received set) reaches 0.0153% on the lossy set and 0.0022%
 // on the cut (ratio 6.8), so even that oracle misses the 2× bound here.
+// Measured 2026-12-18: sparing the stream's first 2 / 5 / 10 / 20 / 30% from the loss (as a
+// broadcast that sent its coarse vertices more often would) does not bring it under 2× either:
+// seeds 42, 1, 2 give 2.4-5.8 / 2.1-7.1 / 2.3-5.1 / 4.1-4.8 / 3.9-4.6. The cut's RMS falls by
+// steps as N grows (0.0062% at 2,820 points, 0.0024% at 3,153, 0.0018% at 3,717), so every
+// point spared helps the cut more than the lossy rebuild.
 TEST(RebuildEngineQuality, DISABLED_HalfLossIsWithinTwiceTheLosslessCutFandisk) {
   half_loss_within_twice_the_cut("fandisk");
 }
