@@ -2,11 +2,13 @@
 // equal the pure schedule (order, sizes, CRCs, session id), the rate holds, two channels
 // from a config file both arrive, SIGHUP reloads (a new signing key too), --drop drops,
 // --cycles stops after that many cycles, and bad input exits 2.
+#include <fcntl.h>
 #include <poll.h>
 #include <sched.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -757,4 +759,68 @@ TEST(ServerLoopbackTest, ExtendsTheTimeoutWhileReloading) {
   const auto ready_again = std::find(reloading, messages.end(), "READY=1");
   EXPECT_NE(std::find(reloading, ready_again, "EXTEND_TIMEOUT_USEC=30000000"), ready_again)
       << "no EXTEND_TIMEOUT_USEC between RELOADING=1 and READY=1";
+}
+
+// A reload that takes longer than the tick gets its timeout pushed back again, not only on
+// RELOADING=1. The config file is a FIFO here: the reload waits in reading it until the test
+// writes it, 12 s later, which is longer than the 10 s tick and costs no CPU.
+TEST(ServerLoopbackTest, ExtendsTheTimeoutAgainWhileALongReloadRuns) {
+  TempDir dir;
+  make_model(dir, "model.mcs", 13, 500);
+  const auto config = dir / "server.conf";
+  ASSERT_EQ(mkfifo(config.c_str(), 0600), 0);
+  const auto g = group(13) + ":" + std::to_string(port(13));
+  const std::string text = "[only]\nmodel = \"" + (dir / "model.mcs").string() + "\"\ngroup = \"" + g +
+                           "\"\ninterface = 127.0.0.1\nrate = 1M\n";
+  // Hands the config to the next reader of the FIFO; false if none opens it within 20 s.
+  const auto serve_config = [&] {
+    const auto deadline = Clock::now() + 20s;
+    int fd = -1;
+    while ((fd = open(config.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC)) < 0 && Clock::now() < deadline)
+      std::this_thread::sleep_for(20ms);  // ENXIO: nobody reads yet
+    if (fd < 0) return false;
+    const bool written = write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
+    close(fd);
+    return written;
+  };
+  const auto socket_path = dir / "notify.sock";
+  const int fd = bind_notify_socket(socket_path);
+  ASSERT_GE(fd, 0);
+  Daemon daemon({"--config", config.string()}, dir / "server.log", {"NOTIFY_SOCKET=" + socket_path.string()});
+  ASSERT_TRUE(daemon.started());
+  ASSERT_TRUE(serve_config()) << daemon.log();
+  struct Message {
+    std::string text;
+    Clock::time_point at;
+  };
+  std::vector<Message> messages;
+  const auto count = [&](const std::string& m) {
+    return std::count_if(messages.begin(), messages.end(), [&](const Message& x) { return x.text == m; });
+  };
+  const auto collect_until = [&](Clock::time_point until, auto done) {
+    while (Clock::now() < until && !done())
+      if (auto m = next_notify_message(fd, 200ms)) messages.push_back({std::move(*m), Clock::now()});
+  };
+  collect_until(Clock::now() + 20s, [&] { return count("READY=1") == 1; });
+  ASSERT_EQ(count("READY=1"), 1) << daemon.log();
+  daemon.signal(SIGHUP);
+  collect_until(Clock::now() + 12s, [] { return false; });  // the reload waits on the FIFO
+  const bool served = serve_config();
+  collect_until(Clock::now() + 20s, [&] { return count("READY=1") == 2; });
+  close(fd);
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
+  ASSERT_TRUE(served) << daemon.log();
+  ASSERT_EQ(count("READY=1"), 2) << daemon.log();
+  const auto reloading =
+      std::find_if(messages.begin(), messages.end(), [](const Message& m) { return m.text == "RELOADING=1"; });
+  ASSERT_NE(reloading, messages.end()) << daemon.log();
+  std::vector<Clock::time_point> extended;
+  for (auto it = reloading; it != messages.end() && it->text != "READY=1"; ++it)
+    if (it->text == "EXTEND_TIMEOUT_USEC=30000000") extended.push_back(it->at);
+  ASSERT_GE(extended.size(), 2u) << "one EXTEND_TIMEOUT_USEC in a 12 s reload: the tick did not push it back again";
+  // The first comes with RELOADING=1, the next a tick (10 s) later, well within the 30 s given.
+  const auto gap = std::chrono::duration<double>(extended[1] - extended[0]).count();
+  EXPECT_GT(gap, 8.0);
+  EXPECT_LT(gap, 20.0);
 }
