@@ -763,7 +763,7 @@ TEST(ServerLoopbackTest, ExtendsTheTimeoutWhileReloading) {
 
 // A reload that takes longer than the tick gets its timeout pushed back again, not only on
 // RELOADING=1. The config file is a FIFO here: the reload waits in reading it until the test
-// writes it, 12 s later, which is longer than the 10 s tick and costs no CPU.
+// writes it, 14 s later: past the 10 s tick with room for a late timer, at no CPU cost.
 TEST(ServerLoopbackTest, ExtendsTheTimeoutAgainWhileALongReloadRuns) {
   TempDir dir;
   make_model(dir, "model.mcs", 13, 500);
@@ -804,7 +804,7 @@ TEST(ServerLoopbackTest, ExtendsTheTimeoutAgainWhileALongReloadRuns) {
   collect_until(Clock::now() + 20s, [&] { return count("READY=1") == 1; });
   ASSERT_EQ(count("READY=1"), 1) << daemon.log();
   daemon.signal(SIGHUP);
-  collect_until(Clock::now() + 12s, [] { return false; });  // the reload waits on the FIFO
+  collect_until(Clock::now() + 14s, [] { return false; });  // the reload waits on the FIFO
   const bool served = serve_config();
   collect_until(Clock::now() + 20s, [&] { return count("READY=1") == 2; });
   close(fd);
@@ -818,7 +818,7 @@ TEST(ServerLoopbackTest, ExtendsTheTimeoutAgainWhileALongReloadRuns) {
   std::vector<Clock::time_point> extended;
   for (auto it = reloading; it != messages.end() && it->text != "READY=1"; ++it)
     if (it->text == "EXTEND_TIMEOUT_USEC=30000000") extended.push_back(it->at);
-  ASSERT_GE(extended.size(), 2u) << "one EXTEND_TIMEOUT_USEC in a 12 s reload: the tick did not push it back again";
+  ASSERT_GE(extended.size(), 2u) << "one EXTEND_TIMEOUT_USEC in a 14 s reload: the tick did not push it back again";
   // The first comes with RELOADING=1, the next a tick (10 s) later, well within the 30 s given.
   const auto gap = std::chrono::duration<double>(extended[1] - extended[0]).count();
   EXPECT_GT(gap, 8.0);
