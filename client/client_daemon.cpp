@@ -233,15 +233,17 @@ class Worker {
       complete_at_.reset();
     }
     if (work.announce) announce_ = *work.announce;
-    // The base snapshot is the bare base mesh, before the early vertices go in.
-    const auto applied = rebuilder_.apply(std::move(work.event), work.announce ? &*work.announce : nullptr, [&] {
+    // The base snapshot is the bare base mesh, before the engine is set up and the early
+    // vertices go in.
+    const auto on_base = [&](const geometry::Mesh& base) {
       base_at_ = now;
       ++session_serial_;
       spdlog::info("base mesh of {} complete: {} vertices, {} faces; {} vertices to come", announce_.model_name,
                    announce_.base_vertices, announce_.base_faces, announce_.stream_vertices);
-      snapshot("base");
+      snapshot("base", base);
       common::notify_status("building " + announce_.model_name);
-    });
+    };
+    const auto applied = rebuilder_.apply(std::move(work.event), work.announce ? &*work.announce : nullptr, on_base);
     if (applied.complete) {
       complete_at_ = Clock::now();
       spdlog::info("model {} complete: {} vertices inserted", rebuilder_.model_name(),
@@ -274,16 +276,18 @@ class Worker {
   }
 
   void snapshot(const char* why) {
-    if (!rebuilder_.has_mesh()) return;
+    if (rebuilder_.has_mesh()) snapshot(why, rebuilder_.mesh());
+  }
+  void snapshot(const char* why, const geometry::Mesh& mesh) {
     std::string error;
-    const auto path = snapshots_.write(rebuilder_.mesh(), rebuilder_.model_name(), &error);
+    const auto path = snapshots_.write(mesh, rebuilder_.model_name(), &error);
     if (!path) {
       spdlog::error("snapshot ({}) failed: {}", why, error);
       return;
     }
     last_snapshot_ = *path;
     snapshot_of_ = {session_serial_, rebuilder_.vertices_applied()};
-    spdlog::info("snapshot ({}): {} ({} vertices)", why, *path, rebuilder_.mesh().n_vertices());
+    spdlog::info("snapshot ({}): {} ({} vertices)", why, *path, mesh.n_vertices());
   }
 
   std::optional<double> since_start(const std::optional<Clock::time_point>& t) const {

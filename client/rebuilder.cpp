@@ -19,7 +19,8 @@ void Rebuilder::reset() {
   rejected_base_faces_ = 0;
 }
 
-Applied Rebuilder::apply(Event&& event, const proto::Announce* announce, const std::function<void()>& on_base) {
+Applied Rebuilder::apply(Event&& event, const proto::Announce* announce,
+                         const std::function<void(const geometry::Mesh& base)>& on_base) {
   Applied applied;
   if (event.session_changed) reset();
   if (event.base && announce) {
@@ -27,12 +28,12 @@ Applied Rebuilder::apply(Event&& event, const proto::Announce* announce, const s
     quantizer_.emplace(announce->box, announce->quant_bits);
     model_name_ = announce->model_name;
     auto base = geometry::to_mesh(*event.base, *quantizer_, &rejected_base_faces_);
+    if (on_base) on_base(base);
     // The engine sizes its arrays, grid and vertex cap from this; past the cap it rejects.
     const std::size_t expected =
         std::min(max_vertices_, std::size_t{announce->base_vertices} + announce->stream_vertices);
     engine_ = std::make_unique<RebuildEngine>(std::move(base), announce->box, announce->flip, expected, roi_);
     applied.base_ready = true;
-    if (on_base) on_base();
   }
   if (engine_) {
     for (const auto& packet : event.vertices) {

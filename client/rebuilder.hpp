@@ -38,8 +38,11 @@ class Rebuilder {
                      std::size_t max_vertices = kDefaultMaxVertices);
 
   // `announce` is the session's (Session::announce()) when the event carries a base or vertices.
-  // `on_base` runs once the engine holds the bare base mesh, before any vertex goes in.
-  Applied apply(Event&& event, const proto::Announce* announce, const std::function<void()>& on_base = {});
+  // `on_base` gets the bare base mesh as soon as it is decoded: before the engine is set up
+  // (0.12 s for 1.66M expected vertices, mostly the voxel grid), so a first snapshot need
+  // not wait for that, and before any vertex goes in.
+  Applied apply(Event&& event, const proto::Announce* announce,
+                const std::function<void(const geometry::Mesh& base)>& on_base = {});
 
   bool has_mesh() const { return engine_ != nullptr; }
   const geometry::Mesh& mesh() const { return engine_->mesh(); }

@@ -1,4 +1,5 @@
-// Guards the Rebuilder's memory bound: an ANNOUNCE's vertex count never sizes the engine past the cap.
+// Guards the Rebuilder: an ANNOUNCE's vertex count never sizes the engine past the cap, and the
+// base mesh is handed out before the engine is set up.
 #include <gtest/gtest.h>
 
 #include "client/rebuilder.hpp"
@@ -46,6 +47,28 @@ TEST(RebuilderTest, AModelBelowTheCapIsSizedByItsAnnouncement) {
 TEST(RebuilderTest, TheDefaultCapBoundsTheLargestAnnouncement) {
   Rebuilder rebuilder;
   EXPECT_EQ(vertex_cap_after_base(rebuilder, announce_of(1u << 28)), 2 * Rebuilder::kDefaultMaxVertices + 64);
+}
+
+// Setting the engine up takes 0.12 s for 1.66M expected vertices; the first snapshot, written
+// from on_base, must not wait for it.
+TEST(RebuilderTest, OnBaseGetsTheBareBaseMeshBeforeTheEngineIsSetUp) {
+  Rebuilder rebuilder;
+  Event event;
+  event.verdict = Verdict::accepted;
+  event.base = tetrahedron();
+  const auto announce = announce_of(96);
+  bool called = false;
+  const auto applied = rebuilder.apply(std::move(event), &announce, [&](const geometry::Mesh& base) {
+    called = true;
+    EXPECT_FALSE(rebuilder.has_mesh()) << "the engine was set up first";
+    EXPECT_EQ(base.n_vertices(), 4u);
+    EXPECT_EQ(base.n_faces(), 4u);
+    EXPECT_EQ(rebuilder.model_name(), "tetra");
+  });
+  EXPECT_TRUE(called);
+  EXPECT_TRUE(applied.base_ready);
+  ASSERT_TRUE(rebuilder.has_mesh());
+  EXPECT_EQ(rebuilder.mesh().n_faces(), 4u);
 }
 
 }  // namespace
