@@ -264,9 +264,9 @@ TEST(RebuildEngineQuality, DISABLED_HalfLossIsWithinTwiceTheLosslessCutBunny00) 
 // on the cut (ratio 6.8), so even that oracle misses the 2× bound here.
 // Measured 2026-12-18: sparing the stream's first 2 / 5 / 10 / 20 / 30% from the loss (as a
 // broadcast that sent its coarse vertices more often would) does not bring it under 2× either:
-// seeds 42, 1, 2 give 2.4-5.8 / 2.1-7.1 / 2.3-5.1 / 4.1-4.8 / 3.9-4.6. The cut's RMS falls by
-// steps as N grows (0.0062% at 2,820 points, 0.0024% at 3,153, 0.0018% at 3,717), so every
-// point spared helps the cut more than the lossy rebuild.
+// seeds 42, 1, 2 give 2.4-5.8 / 2.1-7.1 / 2.3-5.1 / 4.1-4.8 / 3.9-4.6. The cut's RMS falls fast
+// as N grows (0.0062% at 2,820 points, 0.0035% at 3,050, 0.0024% at 3,153, 0.0018% at 3,717),
+// so every point spared helps the cut more than the lossy rebuild.
 TEST(RebuildEngineQuality, DISABLED_HalfLossIsWithinTwiceTheLosslessCutFandisk) {
   half_loss_within_twice_the_cut("fandisk");
 }
