@@ -1,8 +1,8 @@
 // bench/rebuild: the rebuild engine's insertions per second and peak memory per vertex on real
 // models and a >= 1M-vertex stream (Loop-subdivided fandisk), beside the floor (bare OpenMesh
-// 1-to-3 splits), the kernel (the engine's own splits and flips replayed on bare OpenMesh) and
-// the unhinted peer (CGAL Advancing Front Surface Reconstruction) on the
-// same received points, at 0% and 50% loss. Prints one table with the targets.
+// 1-to-3 splits), the kernel (the engine's own splits and flips replayed on bare OpenMesh, and on
+// a lean array kernel with the same data) and the unhinted peer (CGAL Advancing Front Surface
+// Reconstruction) on the same received points, at 0% and 50% loss. Prints one table with the targets.
 // On a shared, loaded machine single runs vary by 1.5× or more: compare engine/s against the
 // floor columns of the same run, and interleave before/after binaries (2026-12-13, load ~11:
 // bunny00 0% engine/floor-seq was 1.25–1.54% before the grid pruning and 1.59–1.60% after).
@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/support/lean_kernel.hpp"
 #include "bench/support/loop_subdivided.hpp"
 #include "client/rebuild_engine.hpp"
 #include "common/base_mesh.hpp"
@@ -112,9 +113,14 @@ double floor_rate(const proto::Stream& s, const Received& r, bool random_order) 
   return static_cast<double>(r.points.size()) / (cpu_seconds() - t0);
 }
 
-// The kernel floor: the engine's own splits and flips, replayed in its order on a bare copy of
-// the base mesh (no location, no criterion, no grid, no normals): what OpenMesh alone costs.
-double kernel_rate(const proto::Stream& s, const Received& r, const Mesh& engine_mesh) {
+struct KernelRates {
+  double openmesh = 0, lean = 0;
+};
+
+// The kernel floors: the engine's own splits and flips, replayed in its order on a bare copy of
+// the base mesh (no location, no criterion, no grid, no normals), on OpenMesh (what OpenMesh
+// alone costs) and on the lean kernel (what any kernel with the same data costs, about).
+KernelRates kernel_rates(const proto::Stream& s, const Received& r, const Mesh& engine_mesh) {
   const proto::Quantizer q(s.box, s.quant_bits);
   std::vector<client::MeshOp> ops;
   {
@@ -130,19 +136,24 @@ double kernel_rate(const proto::Stream& s, const Received& r, const Mesh& engine
   const double t0 = cpu_seconds();
   client::replay(ops, mesh);
   const double seconds = cpu_seconds() - t0;
-  // The replay must have rebuilt the engine's mesh, face for face, or its time means nothing.
+  // Each replay must have rebuilt the engine's mesh, face for face, or its time means nothing.
   bool same = mesh.n_faces() == engine_mesh.n_faces();
   for (std::size_t f = 0; same && f < mesh.n_faces(); ++f)
     same = geometry::face_corners(mesh, Mesh::FaceHandle(int(f))) ==
            geometry::face_corners(engine_mesh, Mesh::FaceHandle(int(f)));
-  if (!same) {
-    std::fprintf(stderr, "kernel replay did not rebuild the engine's mesh\n");
+  const auto repairs = bench::fold_repairs(ops, geometry::to_mesh(s.base, q));
+  bench::LeanKernel lean(geometry::to_mesh(s.base, q), n);
+  const double t1 = cpu_seconds();
+  bench::replay(ops, repairs, lean);
+  const double lean_seconds = cpu_seconds() - t1;
+  if (!same || !bench::same_mesh(lean, mesh)) {
+    std::fprintf(stderr, "a kernel replay did not rebuild the engine's mesh\n");
     std::exit(1);
   }
   const std::size_t inserted = mesh.n_vertices() - s.base.positions.size();
-  std::fprintf(stderr, "  kernel replay: %zu splits, %zu flips (%.2f per split)\n", inserted, ops.size() - inserted,
-               double(ops.size() - inserted) / double(inserted));
-  return static_cast<double>(inserted) / seconds;
+  std::fprintf(stderr, "  kernel replay: %zu splits, %zu flips (%.2f per split), %zu fold repairs\n", inserted,
+               ops.size() - inserted, double(ops.size() - inserted) / double(inserted), repairs.size());
+  return {inserted / seconds, inserted / lean_seconds};
 }
 
 struct PeerRun {
@@ -189,8 +200,8 @@ int main(int argc, char** argv) {
   if (big)
     cases.push_back({"fandisk-loop4", bench::loop_subdivided(geometry::read_mesh(data + "/fandisk.off").mesh, 4)});
 
-  std::printf("%-14s %5s %9s %11s %11s %11s %11s %9s %9s %11s %9s %9s %10s %10s\n", "model", "loss", "points", "engine/s",
-              "kernel/s", "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s", "H engine", "H peer",
+  std::printf("%-14s %5s %9s %11s %11s %11s %11s %11s %9s %9s %11s %9s %9s %10s %10s\n", "model", "loss", "points",
+              "engine/s", "kernel/s", "lean/s", "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s", "H engine", "H peer",
               "RMS eng", "RMS peer");
   for (auto& c : cases) {
     server::DecomposeOptions options;
@@ -212,7 +223,7 @@ int main(int argc, char** argv) {
       const EngineRun engine = run_engine(s, r);
       phase("engine");
       const double floor_random = floor_rate(s, r, true), floor_seq = floor_rate(s, r, false);
-      const double kernel = kernel_rate(s, r, engine.mesh);
+      const KernelRates kernel = kernel_rates(s, r, engine.mesh);
       phase("floors and kernel replay");
       // The peer runs on every model, the 1M stream too (issue 4 asks for it at 0% and 50%);
       // MESHCAST_BENCH_NO_PEER_BIG skips it there for a quick engine-only run.
@@ -228,8 +239,9 @@ int main(int argc, char** argv) {
       const auto de = geometry::surface_distance(engine.mesh, c.mesh);
       phase("engine's surface distance");
       const double n = static_cast<double>(r.points.size());
-      std::printf("%-14s %4.0f%% %9zu %11.0f %11.0f %11.0f %11.0f %9.0f %9.0f %11.0f %8.3f%% %8.3f%% %9.5f%% %9.5f%%\n",
-                  c.name.c_str(), 100 * loss, r.points.size(), engine.inserted / engine.seconds, kernel, floor_random,
+      std::printf("%-14s %4.0f%% %9zu %11.0f %11.0f %11.0f %11.0f %11.0f %9.0f %9.0f %11.0f %8.3f%% %8.3f%% %9.5f%% %9.5f%%\n",
+                  c.name.c_str(), 100 * loss, r.points.size(), engine.inserted / engine.seconds, kernel.openmesh,
+                  kernel.lean, floor_random,
                   floor_seq, engine.bytes_per_vertex, engine.reported_bytes_per_vertex,
                   with_peer ? n / peer.seconds : 0.0, 100 * de.hausdorff, 100 * dp.hausdorff, 100 * de.rms,
                   100 * dp.rms);
@@ -240,6 +252,7 @@ int main(int argc, char** argv) {
       "\ntargets: engine >= 1,000,000 insertions/s on the 1M stream; <= 300 B/vertex (engine heap / final vertices);\n"
       "         engine/s >= 10x peer/s; at 50%% loss, H and RMS of the engine <= the peer's on the same points.\n"
       "floor: bare OpenMesh 1-to-3 splits of the base mesh (random / sequential face), no location, no flips.\n"
-      "kernel: the engine's own splits and flips replayed on bare OpenMesh (no location, criterion or grid).\n");
+      "kernel: the engine's own splits and flips replayed on bare OpenMesh (no location, criterion or grid);\n"
+      "lean: the same on a minimal array kernel with the same data (bench/support/lean_kernel.hpp).\n");
   return 0;
 }

@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "bench/support/lean_kernel.hpp"
 #include "client/rebuild_engine.hpp"
 #include "common/base_mesh.hpp"
 #include "common/mesh_io.hpp"
@@ -293,8 +294,8 @@ TEST(RebuildEngineQuality, RandomPermutationIsCloseToStreamOrderBunny00) {
   random_order_close_to_stream_order("bunny00", 100000);
 }
 
-// bench/rebuild's kernel floor replays the engine's operations on bare OpenMesh; unfoldings
-// are among them and the replay must rebuild the engine's mesh face for face.
+// bench/rebuild's kernel floors replay the engine's operations on bare OpenMesh and on the lean
+// kernel; unfoldings are among them and each replay must rebuild the engine's mesh face for face.
 TEST(RebuildEngine, ReplayRebuildsTheMeshWithItsUnfoldings) {
   const Model& m = model("bunny00");
   const auto& s = m.decomposition.stream;
@@ -314,6 +315,12 @@ TEST(RebuildEngine, ReplayRebuildsTheMeshWithItsUnfoldings) {
     differ += geometry::face_corners(mesh, f) != geometry::face_corners(engine.mesh(), f);
   EXPECT_EQ(differ, 0u);
   EXPECT_TRUE(mesh_is_valid(mesh));
+  const Mesh base = geometry::to_mesh(s.base, proto::Quantizer(s.box, s.quant_bits));
+  const auto repairs = bench::fold_repairs(ops, base);
+  EXPECT_EQ(repairs.size(), engine.stats().unfolded);
+  bench::LeanKernel lean(base, engine.mesh().n_vertices());
+  bench::replay(ops, repairs, lean);
+  EXPECT_TRUE(bench::same_mesh(lean, engine.mesh()));
 }
 
 TEST(RebuildEngine, HostilePointsNeverBreakTheMesh) {
