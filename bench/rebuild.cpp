@@ -142,18 +142,25 @@ KernelRates kernel_rates(const proto::Stream& s, const Received& r, const Mesh& 
     same = geometry::face_corners(mesh, Mesh::FaceHandle(int(f))) ==
            geometry::face_corners(engine_mesh, Mesh::FaceHandle(int(f)));
   const auto repairs = bench::fold_repairs(ops, geometry::to_mesh(s.base, q));
-  bench::LeanKernel lean(geometry::to_mesh(s.base, q), n);
-  const double t1 = cpu_seconds();
-  bench::replay(ops, repairs, lean);
-  const double lean_seconds = cpu_seconds() - t1;
-  if (!same || !bench::same_mesh(lean, mesh)) {
+  double lean_seconds[2];
+  for (bool touch : {false, true}) {
+    bench::LeanKernel lean(geometry::to_mesh(s.base, q), n, touch);
+    const double t1 = cpu_seconds();
+    bench::replay(ops, repairs, lean);
+    lean_seconds[touch] = cpu_seconds() - t1;
+    same = same && bench::same_mesh(lean, mesh);
+  }
+  if (!same) {
     std::fprintf(stderr, "a kernel replay did not rebuild the engine's mesh\n");
     std::exit(1);
   }
   const std::size_t inserted = mesh.n_vertices() - s.base.positions.size();
-  std::fprintf(stderr, "  kernel replay: %zu splits, %zu flips (%.2f per split), %zu fold repairs\n", inserted,
-               ops.size() - inserted, double(ops.size() - inserted) / double(inserted), repairs.size());
-  return {inserted / seconds, inserted / lean_seconds};
+  std::fprintf(stderr,
+               "  kernel replay: %zu splits, %zu flips (%.2f per split), %zu fold repairs; lean kernel %.0f/s, on "
+               "memory touched beforehand %.0f/s\n",
+               inserted, ops.size() - inserted, double(ops.size() - inserted) / double(inserted), repairs.size(),
+               inserted / lean_seconds[0], inserted / lean_seconds[1]);
+  return {inserted / seconds, inserted / lean_seconds[0]};
 }
 
 struct PeerRun {

@@ -29,16 +29,19 @@ class LeanKernel {
     std::vector<std::pair<std::uint32_t, Halfedge>> halfedges;
   };
 
-  LeanKernel(const geometry::Mesh& base, std::size_t vertices) {
-    points_.reserve(vertices);
-    vertex_halfedge_.reserve(vertices);
-    halfedges_.reserve(6 * vertices + 32);
-    face_halfedge_.reserve(2 * vertices + 16);
-    normals_.reserve(2 * vertices + 16);
-    vertex_status_.reserve(vertices);
-    edge_status_.reserve(3 * vertices + 16);
-    halfedge_status_.reserve(6 * vertices + 32);
-    face_status_.reserve(2 * vertices + 16);
+  // Room for `vertices` in all; `touch` writes it once beforehand, so that the replay pays no
+  // first-touch page faults (5-10 us a page on the machine this was measured on).
+  LeanKernel(const geometry::Mesh& base, std::size_t vertices, bool touch = false) {
+    const std::size_t edges = 3 * vertices + 16, faces = 2 * vertices + 16;
+    room(points_, vertices, touch);
+    room(vertex_halfedge_, vertices, touch);
+    room(vertex_status_, vertices, touch);
+    room(halfedges_, 2 * edges, touch);
+    room(halfedge_status_, 2 * edges, touch);
+    room(edge_status_, edges, touch);
+    room(face_halfedge_, faces, touch);
+    room(normals_, faces, touch);
+    room(face_status_, faces, touch);
     for (auto v : base.vertices()) {
       add_vertex(base.point(v));
       vertex_halfedge_.back() = handle(base.halfedge_handle(v));
@@ -161,6 +164,13 @@ class LeanKernel {
   static Halfedge record(const geometry::Mesh& mesh, geometry::Mesh::HalfedgeHandle h) {
     return {handle(mesh.to_vertex_handle(h)), handle(mesh.next_halfedge_handle(h)),
             handle(mesh.prev_halfedge_handle(h)), handle(mesh.face_handle(h))};
+  }
+  template <typename T>
+  static void room(std::vector<T>& v, std::size_t n, bool touch) {
+    v.reserve(n);
+    if (!touch) return;
+    v.resize(n);
+    v.clear();
   }
   void link(std::uint32_t h, std::uint32_t next) {
     halfedges_[h].next = next;
