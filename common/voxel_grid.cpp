@@ -281,7 +281,9 @@ void VoxelGrid::push(std::size_t voxel, std::uint32_t id) {
 }
 
 void VoxelGrid::erase(std::size_t voxel, std::uint32_t id) {
-  std::uint32_t& head_ref = head_slot(voxel);
+  Slot& slot = slots_[probe(voxel + 1)];  // a voxel never listed lists nothing to erase: no insert
+  if (slot.key == 0) return;
+  std::uint32_t& head_ref = slot.head;
   const std::uint32_t head = head_ref;
   for (std::uint32_t k = head; k != kNone; k = blocks_[k].next) {
     Block& b = blocks_[k];
