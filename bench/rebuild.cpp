@@ -208,8 +208,8 @@ int main(int argc, char** argv) {
     cases.push_back({"fandisk-loop4", bench::loop_subdivided(geometry::read_mesh(data + "/fandisk.off").mesh, 4)});
 
   std::printf("%-14s %5s %9s %11s %11s %11s %11s %11s %9s %9s %11s %9s %9s %10s %10s\n", "model", "loss", "points",
-              "engine/s", "kernel/s", "lean/s", "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s", "H engine", "H peer",
-              "RMS eng", "RMS peer");
+              "engine/s", "kernel/s", "lean/s", "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s",
+              "H engine", "H peer", "RMS eng", "RMS peer");
   for (auto& c : cases) {
     server::DecomposeOptions options;
     options.model_name = c.name;
@@ -246,12 +246,11 @@ int main(int argc, char** argv) {
       const auto de = geometry::surface_distance(engine.mesh, c.mesh);
       phase("engine's surface distance");
       const double n = static_cast<double>(r.points.size());
-      std::printf("%-14s %4.0f%% %9zu %11.0f %11.0f %11.0f %11.0f %11.0f %9.0f %9.0f %11.0f %8.3f%% %8.3f%% %9.5f%% %9.5f%%\n",
-                  c.name.c_str(), 100 * loss, r.points.size(), engine.inserted / engine.seconds, kernel.openmesh,
-                  kernel.lean, floor_random,
-                  floor_seq, engine.bytes_per_vertex, engine.reported_bytes_per_vertex,
-                  with_peer ? n / peer.seconds : 0.0, 100 * de.hausdorff, 100 * dp.hausdorff, 100 * de.rms,
-                  100 * dp.rms);
+      std::printf(
+          "%-14s %4.0f%% %9zu %11.0f %11.0f %11.0f %11.0f %11.0f %9.0f %9.0f %11.0f %8.3f%% %8.3f%% %9.5f%% %9.5f%%\n",
+          c.name.c_str(), 100 * loss, r.points.size(), engine.inserted / engine.seconds, kernel.openmesh, kernel.lean,
+          floor_random, floor_seq, engine.bytes_per_vertex, engine.reported_bytes_per_vertex,
+          with_peer ? n / peer.seconds : 0.0, 100 * de.hausdorff, 100 * dp.hausdorff, 100 * de.rms, 100 * dp.rms);
       std::fflush(stdout);
     }
   }
