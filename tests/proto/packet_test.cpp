@@ -1,6 +1,10 @@
 // Guards the wire format: every packet type and the framing survive a round trip.
 #include <gtest/gtest.h>
 
+#if defined(__x86_64__)
+#include <cpuid.h>
+#endif
+
 #include "proto/announce.hpp"
 #include "proto/base_blob.hpp"
 #include "proto/base_fragment.hpp"
@@ -17,6 +21,31 @@ namespace {
 TEST(Crc32c, MatchesTheStandardCheckValue) {
   const std::string check = "123456789";
   EXPECT_EQ(crc32c({reinterpret_cast<const std::uint8_t*>(check.data()), check.size()}), 0xE3069283u);
+}
+
+#if defined(__x86_64__)
+// XGETBV(1): the parts of the register state in use (bit 2: the upper halves of ymm0-15,
+// bit 6: the upper halves of zmm0-15); 0 where the CPU cannot tell.
+std::uint64_t vector_state_in_use() {
+  unsigned a, b, c, d;
+  if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & bit_OSXSAVE)) return 0;
+  if (!__get_cpuid_count(0xD, 1, &a, &b, &c, &d) || !(a & 4)) return 0;
+  std::uint32_t lo, hi;
+  asm volatile("xgetbv" : "=a"(lo), "=d"(hi) : "c"(1));
+  return (std::uint64_t{hi} << 32) | lo;
+}
+#endif
+
+// ISA-L's AVX-512 CRC leaves them in use, which slows every legacy-SSE instruction after it
+// (proto/crc32c.cpp): crc32c clears them.
+TEST(Crc32c, LeavesNoUpperVectorHalvesInUse) {
+#if defined(__x86_64__)
+  const std::vector<std::uint8_t> datagram(1200, 7);
+  EXPECT_NE(crc32c(datagram), 0u);
+  EXPECT_EQ(vector_state_in_use() & 0x44, 0u);
+#else
+  GTEST_SKIP() << "x86-64 only";
+#endif
 }
 
 TEST(Datagram, RoundTripKeepsHeaderAndPayload) {
