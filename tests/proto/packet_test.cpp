@@ -41,8 +41,10 @@ std::uint64_t vector_state_in_use() {
 TEST(Crc32c, LeavesNoUpperVectorHalvesInUse) {
 #if defined(__x86_64__)
   const std::vector<std::uint8_t> datagram(1200, 7);
-  EXPECT_NE(crc32c(datagram), 0u);
-  EXPECT_EQ(vector_state_in_use() & 0x44, 0u);
+  const std::uint32_t crc = crc32c(datagram);
+  const std::uint64_t in_use = vector_state_in_use();  // before anything else runs
+  EXPECT_NE(crc, 0u);
+  EXPECT_EQ(in_use & 0x44, 0u);
 #else
   GTEST_SKIP() << "x86-64 only";
 #endif
