@@ -167,6 +167,7 @@ int run(const Options& o) {
     j["mesh_faces"] = engine->mesh().n_faces();
     j["flips"] = s.flips;
     j["unfolded"] = s.unfolded;
+    j["grid_coarsened"] = s.grid_coarsened;
     j["coincident"] = s.coincident;
     j["rejected"] = s.rejected;
     j["outside_box"] = s.outside_box;

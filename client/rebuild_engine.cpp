@@ -17,6 +17,14 @@ namespace {
 // A new triangle must keep this share of the replaced triangle's projected area.
 constexpr double kMinShare = 1e-8;
 
+// The grid's resolution comes from the base mesh, but a hostile stream can grow faces far
+// larger than the base's (points far off a small, degenerate base): fuzz-engine found 41
+// faces listed 240 MB deep, 10 s for 58 points. Past this many entries per expected face the
+// grid coarsens. A real stream stays far below: about 1.5 per face once complete, and the
+// 1.65M stream's base mesh starts with 294k entries against a cap of 53M. The check comes
+// before a face is listed (its bounding box's voxels), so one huge face cannot overshoot it.
+constexpr std::size_t kGridEntriesPerFace = 16;
+
 // The triangle with cross product `cross` faces like `parent` (a cross product too) and
 // keeps a positive share of its area, and has a real area against its longest side.
 bool keeps_orientation(const Point& parent, const Point& u, const Point& v, const Point& w) {
@@ -26,13 +34,20 @@ bool keeps_orientation(const Point& parent, const Point& u, const Point& v, cons
   return geometry::has_real_area(cross.norm(), longest);
 }
 
-double mesh_area(const Mesh& mesh) {
-  double area = 0;
+// The base mesh's surface area and its faces' summed perimeters: the grid's resolution rule.
+struct SurfaceSize {
+  double area = 0, perimeter = 0;
+};
+
+SurfaceSize surface_size(const Mesh& mesh) {
+  double area = 0, perimeter = 0;
   for (auto f : mesh.faces()) {
     const auto v = geometry::face_corners(mesh, f);
-    area += 0.5 * ((mesh.point(v[1]) - mesh.point(v[0])) % (mesh.point(v[2]) - mesh.point(v[0]))).norm();
+    const Point &a = mesh.point(v[0]), &b = mesh.point(v[1]), &c = mesh.point(v[2]);
+    area += 0.5 * ((b - a) % (c - a)).norm();
+    perimeter += (b - a).norm() + (c - b).norm() + (a - c).norm();
   }
-  return std::isfinite(area) ? area : 0.0;
+  return {std::isfinite(area) ? area : 0.0, std::isfinite(perimeter) ? perimeter : 0.0};
 }
 
 // The announced box, grown to hold the base mesh (the grid must contain every face).
@@ -82,9 +97,11 @@ RebuildEngine::RebuildEngine(Mesh base, const proto::Box& box, const proto::Flip
   vertex_cap_ = 2 * expected + 64;
   // Euler: a closed mesh of V vertices has about 3V edges and 2V faces.
   mesh_.reserve(expected, 3 * expected + 16, 2 * expected + 16);
-  grid_ = geometry::VoxelGrid(grid_box(box, mesh_), mesh_area(mesh_), 2 * expected);
+  const auto size = surface_size(mesh_);
+  grid_ = geometry::VoxelGrid(grid_box(box, mesh_), size.area, size.perimeter, 2 * expected);
   grid_.reserve(2 * expected);
   grid_.add_all(mesh_);
+  grid_entry_cap_ = kGridEntriesPerFace * 2 * expected;
   for (auto f : mesh_.faces()) set_normal(f);
   for (auto e : mesh_.edges())
     if (mesh_.status(e).feature()) ++feature_edges_;
@@ -394,8 +411,10 @@ void RebuildEngine::touch(Mesh::FaceHandle f, bool listed) {
 // ones (only the voxels that differ change; a split's face keeps part of its old place): the
 // same lists as removing and adding on every change.
 void RebuildEngine::update_grid() {
+  bool relisted = false;  // by a coarsening, every face where it lies now
   for (auto& t : touched_) {
     mesh_.status(t.face).set_tagged2(false);
+    if (relisted || (relisted = coarsen_grid_for(t.face))) continue;
     if (!t.listed) {
       grid_.add(mesh_, t.face);
       continue;
@@ -407,6 +426,22 @@ void RebuildEngine::update_grid() {
                {mesh_.point(now[0]), mesh_.point(now[1]), mesh_.point(now[2])});
   }
   touched_.clear();
+}
+
+// Coarsens the grid until face f's bounding box fits under the entry cap beside what is
+// listed; true if it did (it then lists every face anew, f included).
+bool RebuildEngine::coarsen_grid_for(Mesh::FaceHandle f) {
+  const auto v = geometry::face_corners(mesh_, f);
+  auto full = [&] {
+    const double spanned = grid_.voxels_spanned(mesh_.point(v[0]), mesh_.point(v[1]), mesh_.point(v[2]));
+    return double(grid_.entries()) + spanned > double(grid_entry_cap_);
+  };
+  bool coarsened = false;
+  while (full() && grid_.coarsen(mesh_)) {
+    ++stats_.grid_coarsened;
+    coarsened = true;
+  }
+  return coarsened;
 }
 
 std::size_t RebuildEngine::memory_bytes() const {

@@ -34,6 +34,7 @@ struct EngineStats {
   std::size_t feature_splits = 0;  // inserted vertices that split a feature edge
   std::size_t edge_splits = 0;     // normal vertices that split a non-feature edge (closest point on an edge)
   std::size_t unfolded = 0;        // folded patches re-triangulated (fold_repair.hpp)
+  std::size_t grid_coarsened = 0;  // times the voxel grid doubled its voxel edge (its entry cap)
 };
 
 // One topological change as the engine made it on OpenMesh; see RebuildEngine::record_ops.
@@ -82,7 +83,8 @@ struct StreamPoint {
 // vertices) + 64 (`rejected`). Per vertex of the rebuilt mesh: OpenMesh's arrays take
 // 228 bytes (vertex 32, 3 edges × (2 halfedges × 20 + 4), 2 faces × 32 with the normal),
 // the voxel grid about 20 (block lists, and the hash table of their heads; 248 in all on the
-// 1M stream); see memory_bytes().
+// 1M stream); see memory_bytes(). The grid's lists never hold more than 16 entries per
+// expected face: past that it doubles its voxel edge (a hostile stream's huge faces).
 class RebuildEngine {
  public:
   RebuildEngine(geometry::Mesh base, const proto::Box& box, const proto::FlipParams& params,
@@ -114,6 +116,7 @@ class RebuildEngine {
   bool adjacent(geometry::Mesh::VertexHandle c, geometry::Mesh::VertexHandle d) const;
   void touch(geometry::Mesh::FaceHandle f, bool listed);
   void update_grid();
+  bool coarsen_grid_for(geometry::Mesh::FaceHandle f);
   void set_normal(geometry::Mesh::FaceHandle f);
   bool coincides(const geometry::Point& p, geometry::Mesh::VertexHandle v) const;
 
@@ -125,6 +128,7 @@ class RebuildEngine {
   EngineStats stats_;
   double coincident_sq_ = 0;
   std::size_t vertex_cap_ = 0;
+  std::size_t grid_entry_cap_ = 0;
   std::size_t feature_edges_ = 0;
   // Reused on every insertion: nothing is allocated per point once they have grown.
   std::vector<geometry::Mesh::EdgeHandle> queue_;

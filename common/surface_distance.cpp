@@ -50,7 +50,7 @@ class GridLevels {
   static constexpr int kMaxLevels = 12;
 
   GridLevels(const proto::Box& box, const Mesh& mesh) : box_(box), mesh_(mesh) {
-    grids_.emplace_back(box, area_of(mesh), kFiner * mesh.n_faces());
+    grids_.emplace_back(box, area_of(mesh), 0.0, kFiner * mesh.n_faces());
     grids_[0].add_all(mesh);
     const auto dims = grids_[0].dims();
     const int widest = std::max({dims[0], dims[1], dims[2]});

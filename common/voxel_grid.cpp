@@ -62,7 +62,8 @@ std::array<Mesh::VertexHandle, 3> face_corners(const Mesh& mesh, Mesh::FaceHandl
           mesh.to_vertex_handle(mesh.opposite_halfedge_handle(h0))};
 }
 
-double VoxelGrid::cell_size_for(const proto::Box& raw_box, double surface_area, std::size_t expected_faces) {
+double VoxelGrid::cell_size_for(const proto::Box& raw_box, double surface_area, double perimeter,
+                                std::size_t expected_faces) {
   const proto::Box box = sane_box(raw_box);
   const double faces = static_cast<double>(std::max<std::size_t>(expected_faces, 1));
   double h = std::sqrt(kFaceAreasPerVoxel * surface_area / faces);
@@ -73,11 +74,12 @@ double VoxelGrid::cell_size_for(const proto::Box& raw_box, double surface_area, 
     h = std::cbrt(volume / faces);
   }
   if (surface_area > 0 && std::isfinite(surface_area)) h = std::max(h, std::sqrt(surface_area / kMaxSurfaceVoxels));
+  if (perimeter > 0 && std::isfinite(perimeter)) h = std::max(h, perimeter / (kSideVoxelsPerFace * faces));
   return cap_cell(box, h, kMaxVoxels);
 }
 
-VoxelGrid::VoxelGrid(const proto::Box& box, double surface_area, std::size_t expected_faces) {
-  init(sane_box(box), cell_size_for(box, surface_area, expected_faces));
+VoxelGrid::VoxelGrid(const proto::Box& box, double surface_area, double perimeter, std::size_t expected_faces) {
+  init(sane_box(box), cell_size_for(box, surface_area, perimeter, expected_faces));
 }
 
 VoxelGrid::VoxelGrid(const proto::Box& box, double cell_size) {
@@ -86,6 +88,7 @@ VoxelGrid::VoxelGrid(const proto::Box& box, double cell_size) {
 }
 
 void VoxelGrid::init(const proto::Box& box, double cell_size) {
+  box_ = box;
   cell_ = cell_size;
   inv_cell_ = 1.0 / cell_;
   // A small pad keeps points on the box faces strictly inside the outer voxels.
@@ -351,6 +354,23 @@ void VoxelGrid::remove(const Mesh& mesh, Mesh::FaceHandle f) {
 void VoxelGrid::add_all(const Mesh& mesh) {
   for (auto f : mesh.faces())
     if (!mesh.status(f).deleted()) add(mesh, f);
+}
+
+double VoxelGrid::voxels_spanned(const Point& a, const Point& b, const Point& c) const {
+  Point lo, hi;
+  for (int i = 0; i < 3; ++i) {
+    lo[i] = std::min({a[i], b[i], c[i]});
+    hi[i] = std::max({a[i], b[i], c[i]});
+  }
+  const auto l = cell_of(lo), h = cell_of(hi);
+  return double(h[0] - l[0] + 1) * (h[1] - l[1] + 1) * (h[2] - l[2] + 1);
+}
+
+bool VoxelGrid::coarsen(const Mesh& mesh) {
+  if (dims_[0] == 1 && dims_[1] == 1 && dims_[2] == 1) return false;
+  init(box_, 2 * cell_);
+  add_all(mesh);
+  return true;
 }
 
 // Shells of voxels around p's voxel until some face passes `test` (which lowers `best`, a

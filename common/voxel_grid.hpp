@@ -36,19 +36,23 @@ std::array<Mesh::VertexHandle, 3> face_corners(const Mesh& mesh, Mesh::FaceHandl
 // area (the base mesh's) and F the expected final face count, so that a voxel's slice of the
 // surface holds about kFaceAreasPerVoxel final faces. Only the voxels that list a face take
 // memory (a hash table of list heads), so the box's empty space costs nothing and h need not
-// grow with it; h is floored so that A / h² stays below 2^26.
+// grow with it; h is floored so that A / h² stays below 2^26, and so that P / h, about the
+// number of voxels the faces' sides cross (P their summed perimeters), stays below
+// kSideVoxelsPerFace · F: slivers with next to no area (a hostile base mesh) would otherwise
+// shrink h until each one is listed in millions of voxels.
 class VoxelGrid {
  public:
   static constexpr double kFaceAreasPerVoxel = 20.0;
+  static constexpr double kSideVoxelsPerFace = 4.0;
 
   VoxelGrid() = default;
   // The box is padded a little; every face added must lie inside it (faces outside are
   // still listed, in the clamped voxel of their centroid, so that nothing is lost).
-  VoxelGrid(const proto::Box& box, double surface_area, std::size_t expected_faces);
+  VoxelGrid(const proto::Box& box, double surface_area, double perimeter, std::size_t expected_faces);
   // Explicit voxel edge, for tests.
   VoxelGrid(const proto::Box& box, double cell_size);
 
-  static double cell_size_for(const proto::Box& box, double surface_area, std::size_t expected_faces);
+  static double cell_size_for(const proto::Box& box, double surface_area, double perimeter, std::size_t expected_faces);
 
   // Adds or removes face `id` with corners a, b, c. remove must be called with the same
   // corners as add (positions never move, so call it before a split or flip changes the face).
@@ -59,6 +63,11 @@ class VoxelGrid {
   void add(const Mesh& mesh, Mesh::FaceHandle f);
   void remove(const Mesh& mesh, Mesh::FaceHandle f);
   void add_all(const Mesh& mesh);
+  // Doubles the voxel edge and lists every face of `mesh` anew; false (nothing done) once
+  // one voxel holds the whole box. Answers are exact at any resolution.
+  bool coarsen(const Mesh& mesh);
+  // Voxels in the bounding box of triangle a, b, c: at least as many as add() would list it in.
+  double voxels_spanned(const Point& a, const Point& b, const Point& c) const;
   void reserve(std::size_t faces);
 
   // Nearest face to p, exactly; nullopt only if the grid is empty. Exact ties go to the lower
@@ -102,6 +111,7 @@ class VoxelGrid {
   bool search(const Point& p, Test&& test, double& best);
   void gather_corners(const Mesh& mesh, std::span<const std::uint32_t> ids);
 
+  proto::Box box_;  // as given (made finite), without the pad
   Point origin_{0, 0, 0};
   double cell_ = 1;
   double inv_cell_ = 1;

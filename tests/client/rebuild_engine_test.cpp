@@ -410,6 +410,47 @@ TEST(RebuildEngine, TinyMeshesAndEmptyBase) {
   EXPECT_EQ(empty.insert(Point(0, 0, 0), false), InsertResult::rejected);
 }
 
+// Found by fuzz-engine: slivers with next to no area shrank the voxels until each sliver was
+// listed in hundreds of thousands of them (240 MB and 10 s for 58 points on the fuzzer's
+// base). Their sides now floor the voxel size (voxel_grid.hpp).
+TEST(RebuildEngine, SliverBaseKeepsTheGridSmall) {
+  Mesh slivers;
+  // Two triangles along the unit box's diagonal, 1e-9 wide.
+  const auto a = slivers.add_vertex(Point(0, 0, 0)), b = slivers.add_vertex(Point(1, 1, 1)),
+             c = slivers.add_vertex(Point(1, 1, 1 - 1e-9)), d = slivers.add_vertex(Point(1e-9, 0, 0));
+  slivers.add_face(a, b, c);
+  slivers.add_face(b, a, d);
+  proto::Box box;
+  box.max = {1, 1, 1};
+  RebuildEngine engine(slivers, box, proto::FlipParams{}, 100);
+  std::printf("sliver base: %zu bytes\n", engine.memory_bytes());
+  EXPECT_LT(engine.memory_bytes(), std::size_t{1} << 20);
+  EXPECT_EQ(engine.stats().grid_coarsened, 0u);  // the floor alone keeps it small
+  for (double t = 0.05; t < 1; t += 0.1) engine.insert(Point(t, t, t), false);
+  EXPECT_TRUE(mesh_is_valid(engine.mesh()));
+}
+
+// A tiny base and points far from it: the faces grow far larger than the base's, and the
+// grid, sized by the base, coarsens instead of listing them in ever more voxels.
+TEST(RebuildEngine, GrowingFacesCoarsenTheGrid) {
+  Mesh tiny;
+  const auto a = tiny.add_vertex(Point(0.5, 0.5, 0.5)), b = tiny.add_vertex(Point(0.501, 0.5, 0.5)),
+             c = tiny.add_vertex(Point(0.5, 0.501, 0.5));
+  tiny.add_face(a, b, c);
+  proto::Box box;
+  box.max = {1, 1, 1};
+  RebuildEngine engine(tiny, box, proto::FlipParams{}, 1000);
+  // Points on the triangle's plane, ever farther out: each lands on a boundary edge or beside it.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int i = 0; i < 300; ++i) engine.insert(Point(u(rng), u(rng), 0.5), false);
+  std::printf("tiny base: %zu vertices, %zu faces, grid coarsened %zu times, %zu bytes\n", engine.mesh().n_vertices(),
+              engine.mesh().n_faces(), engine.stats().grid_coarsened, engine.memory_bytes());
+  EXPECT_TRUE(mesh_is_valid(engine.mesh()));
+  EXPECT_GT(engine.stats().grid_coarsened, 0u);
+  EXPECT_LT(engine.memory_bytes(), std::size_t{16} << 20);
+}
+
 TEST(RebuildEngine, RegionOfInterestDiscardsOutsidePoints) {
   const Model& m = model("elephant");
   const auto& s = m.decomposition.stream;

@@ -88,6 +88,30 @@ TEST(VoxelGrid, NearestFaceMatchesBruteForce) {
   }
 }
 
+// The engine's cap on the lists (rebuild_engine.cpp): coarsening re-lists every face, fewer
+// times, and the queries stay exact, down to one voxel for the whole box.
+TEST(VoxelGrid, CoarsenKeepsTheQueryExact) {
+  const Mesh mesh = height_field(30);
+  VoxelGrid grid(unit_box(), 0.013);
+  grid.add_all(mesh);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-0.3, 1.3);
+  std::size_t entries = grid.entries(), steps = 0;
+  while (grid.coarsen(mesh)) {
+    ++steps;
+    EXPECT_LE(grid.entries(), entries);
+    entries = grid.entries();
+    for (int i = 0; i < 200; ++i) {
+      const Point p(u(rng), u(rng), 0.6 * u(rng));
+      const auto hit = grid.nearest_face(mesh, p);
+      ASSERT_TRUE(hit);
+      ASSERT_DOUBLE_EQ(hit->squared_distance, brute_face(mesh, p)) << "step " << steps << " point " << i;
+    }
+  }
+  EXPECT_GE(steps, 6u);
+  EXPECT_EQ(grid.entries(), mesh.n_faces());  // one voxel lists every face once
+}
+
 TEST(VoxelGrid, EveryFaceIsListedWhereItLies) {
   const Mesh mesh = height_field(20);
   VoxelGrid grid(unit_box(), 0.02);
@@ -222,7 +246,7 @@ TEST(VoxelGrid, FarQueryInAHugeBoxIsExactAndBounded) {
   meshcast::proto::Box box;
   box.min = {-1e6, -1e6, -1e6};
   box.max = {1e6, 1e6, 1e6};
-  VoxelGrid grid(box, 1.0, 2000);
+  VoxelGrid grid(box, 1.0, 0.0, 2000);
   ASSERT_GT(double(grid.dims()[0]) * grid.dims()[1] * grid.dims()[2], 1e11);
   grid.add_all(mesh);
   for (const Point& p : {Point(5e5, -3e5, 7e5), Point(-9e5, 9e5, -9e5), Point(0.5, 0.5, 3.0), Point(0.5, 0.5, 0)}) {
@@ -292,21 +316,23 @@ TEST(VoxelGrid, ResolutionRuleAndCap) {
   // h² = k · A / F: the surface of the unit cube (area 6) expecting 60000 faces.
   meshcast::proto::Box box;
   box.max = {1, 1, 1};
-  const double h = VoxelGrid::cell_size_for(box, 6.0, 60000);
+  const double h = VoxelGrid::cell_size_for(box, 6.0, 0, 60000);
   EXPECT_NEAR(h, std::sqrt(VoxelGrid::kFaceAreasPerVoxel * 6 / 60000), 1e-12);
   // A small surface in a large box: empty voxels cost nothing, so the rule holds (7,000³ voxels).
-  EXPECT_NEAR(VoxelGrid::cell_size_for(box, 1e-6, 1000), std::sqrt(VoxelGrid::kFaceAreasPerVoxel * 1e-6 / 1000),
+  EXPECT_NEAR(VoxelGrid::cell_size_for(box, 1e-6, 0, 1000), std::sqrt(VoxelGrid::kFaceAreasPerVoxel * 1e-6 / 1000),
               1e-15);
+  // Slivers with next to no area: their sides floor h instead (P / h at most 4 F).
+  EXPECT_NEAR(VoxelGrid::cell_size_for(box, 1e-12, 300.0, 2000), 300.0 / (VoxelGrid::kSideVoxelsPerFace * 2000), 1e-15);
   // Absurd face counts meet the ceilings: at most 2^26 voxels' worth of surface...
-  EXPECT_NEAR(VoxelGrid::cell_size_for(box, 6.0, 10000000000), std::sqrt(6.0 / 67108864.0), 1e-12);
+  EXPECT_NEAR(VoxelGrid::cell_size_for(box, 6.0, 0, 10000000000), std::sqrt(6.0 / 67108864.0), 1e-12);
   // ...and at most 2^40 voxels in the box (the voxel index's range).
-  VoxelGrid grid(box, 1e-12, 1000000);
+  VoxelGrid grid(box, 1e-12, 0, 1000000);
   const auto d = grid.dims();
   EXPECT_LE(double(d[0]) * d[1] * d[2], 1099511627776.0);
   EXPECT_GT(grid.cell_size(), std::sqrt(VoxelGrid::kFaceAreasPerVoxel * 1e-12 / 1000000));
   // Hostile input: NaN box and zero area still give a usable grid.
   meshcast::proto::Box nan_box;
   nan_box.min = {std::nan(""), 0, 0};
-  VoxelGrid odd(nan_box, 0.0, 0);
+  VoxelGrid odd(nan_box, 0.0, 0.0, 0);
   EXPECT_GE(odd.dims()[0], 1);
 }
