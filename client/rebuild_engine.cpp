@@ -414,27 +414,26 @@ void RebuildEngine::update_grid() {
   bool relisted = false;  // by a coarsening, every face where it lies now
   for (auto& t : touched_) {
     mesh_.status(t.face).set_tagged2(false);
-    if (relisted || (relisted = coarsen_grid_for(t.face))) continue;
+    if (relisted) continue;
+    const auto now = geometry::face_corners(mesh_, t.face);
+    const std::array<Point, 3> at{mesh_.point(now[0]), mesh_.point(now[1]), mesh_.point(now[2])};
+    if ((relisted = coarsen_grid_for(at))) continue;
+    const auto id = static_cast<std::uint32_t>(t.face.idx());
     if (!t.listed) {
-      grid_.add(mesh_, t.face);
+      grid_.add(id, at[0], at[1], at[2]);
       continue;
     }
-    const auto now = geometry::face_corners(mesh_, t.face);
     if (now == t.corners) continue;  // flipped back to where it was: the grid is right already
-    const auto id = static_cast<std::uint32_t>(t.face.idx());
-    grid_.move(id, {mesh_.point(t.corners[0]), mesh_.point(t.corners[1]), mesh_.point(t.corners[2])},
-               {mesh_.point(now[0]), mesh_.point(now[1]), mesh_.point(now[2])});
+    grid_.move(id, {mesh_.point(t.corners[0]), mesh_.point(t.corners[1]), mesh_.point(t.corners[2])}, at);
   }
   touched_.clear();
 }
 
-// Coarsens the grid until face f's bounding box fits under the entry cap beside what is
-// listed; true if it did (it then lists every face anew, f included).
-bool RebuildEngine::coarsen_grid_for(Mesh::FaceHandle f) {
-  const auto v = geometry::face_corners(mesh_, f);
+// Coarsens the grid until the bounding box of a face with corners `at` fits under the entry
+// cap beside what is listed; true if it did (it then lists every face anew, that one included).
+bool RebuildEngine::coarsen_grid_for(const std::array<Point, 3>& at) {
   auto full = [&] {
-    const double spanned = grid_.voxels_spanned(mesh_.point(v[0]), mesh_.point(v[1]), mesh_.point(v[2]));
-    return double(grid_.entries()) + spanned > double(grid_entry_cap_);
+    return double(grid_.entries()) + grid_.voxels_spanned(at[0], at[1], at[2]) > double(grid_entry_cap_);
   };
   bool coarsened = false;
   while (full() && grid_.coarsen(mesh_)) {

@@ -116,7 +116,7 @@ class RebuildEngine {
   bool adjacent(geometry::Mesh::VertexHandle c, geometry::Mesh::VertexHandle d) const;
   void touch(geometry::Mesh::FaceHandle f, bool listed);
   void update_grid();
-  bool coarsen_grid_for(geometry::Mesh::FaceHandle f);
+  bool coarsen_grid_for(const std::array<geometry::Point, 3>& at);
   void set_normal(geometry::Mesh::FaceHandle f);
   bool coincides(const geometry::Point& p, geometry::Mesh::VertexHandle v) const;
 

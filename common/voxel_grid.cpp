@@ -152,14 +152,19 @@ std::array<int, 3> VoxelGrid::cell_of(const Point& p) const {
   return c;
 }
 
-template <typename Visit>
-void VoxelGrid::for_each_voxel_of(const Point& a, const Point& b, const Point& c, Visit&& visit) const {
+std::pair<std::array<int, 3>, std::array<int, 3>> VoxelGrid::cell_range(const Point& a, const Point& b,
+                                                                        const Point& c) const {
   Point lo, hi;
   for (int i = 0; i < 3; ++i) {
     lo[i] = std::min({a[i], b[i], c[i]});
     hi[i] = std::max({a[i], b[i], c[i]});
   }
-  const auto l = cell_of(lo), h = cell_of(hi);
+  return {cell_of(lo), cell_of(hi)};
+}
+
+template <typename Visit>
+void VoxelGrid::for_each_voxel_of(const Point& a, const Point& b, const Point& c, Visit&& visit) const {
+  const auto [l, h] = cell_range(a, b, c);
   if (l == h) {
     // The common case late in the stream: the whole triangle lies in one voxel.
     visit(index(l[0], l[1], l[2]));
@@ -357,12 +362,7 @@ void VoxelGrid::add_all(const Mesh& mesh) {
 }
 
 double VoxelGrid::voxels_spanned(const Point& a, const Point& b, const Point& c) const {
-  Point lo, hi;
-  for (int i = 0; i < 3; ++i) {
-    lo[i] = std::min({a[i], b[i], c[i]});
-    hi[i] = std::max({a[i], b[i], c[i]});
-  }
-  const auto l = cell_of(lo), h = cell_of(hi);
+  const auto [l, h] = cell_range(a, b, c);
   return double(h[0] - l[0] + 1) * (h[1] - l[1] + 1) * (h[2] - l[2] + 1);
 }
 

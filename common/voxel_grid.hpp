@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "common/mesh.hpp"
@@ -96,6 +97,8 @@ class VoxelGrid {
 
   void init(const proto::Box& box, double cell_size);
   std::array<int, 3> cell_of(const Point& p) const;
+  // The first and last voxel of the bounding box of triangle a, b, c.
+  std::pair<std::array<int, 3>, std::array<int, 3>> cell_range(const Point& a, const Point& b, const Point& c) const;
   // A voxel's number in the box (x fastest): the key of its list head.
   std::size_t index(int x, int y, int z) const {
     return static_cast<std::size_t>(x) +
