@@ -34,22 +34,6 @@ bool keeps_orientation(const Point& parent, const Point& u, const Point& v, cons
   return geometry::has_real_area(cross.norm(), longest);
 }
 
-// The base mesh's surface area and its faces' summed perimeters: the grid's resolution rule.
-struct SurfaceSize {
-  double area = 0, perimeter = 0;
-};
-
-SurfaceSize surface_size(const Mesh& mesh) {
-  double area = 0, perimeter = 0;
-  for (auto f : mesh.faces()) {
-    const auto v = geometry::face_corners(mesh, f);
-    const Point &a = mesh.point(v[0]), &b = mesh.point(v[1]), &c = mesh.point(v[2]);
-    area += 0.5 * ((b - a) % (c - a)).norm();
-    perimeter += (b - a).norm() + (c - b).norm() + (a - c).norm();
-  }
-  return {std::isfinite(area) ? area : 0.0, std::isfinite(perimeter) ? perimeter : 0.0};
-}
-
 // The announced box, grown to hold the base mesh (the grid must contain every face).
 proto::Box grid_box(const proto::Box& box, const Mesh& mesh) {
   proto::Box out = box;
@@ -97,7 +81,7 @@ RebuildEngine::RebuildEngine(Mesh base, const proto::Box& box, const proto::Flip
   vertex_cap_ = 2 * expected + 64;
   // Euler: a closed mesh of V vertices has about 3V edges and 2V faces.
   mesh_.reserve(expected, 3 * expected + 16, 2 * expected + 16);
-  const auto size = surface_size(mesh_);
+  const auto size = geometry::surface_size(mesh_);
   grid_ = geometry::VoxelGrid(grid_box(box, mesh_), size.area, size.perimeter, 2 * expected);
   grid_.reserve(2 * expected);
   grid_.add_all(mesh_);

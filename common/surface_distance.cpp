@@ -26,16 +26,6 @@ void grow(proto::Box& box, const Mesh& mesh, bool& any) {
   }
 }
 
-double area_of(const Mesh& mesh) {
-  double area = 0;
-  for (auto f : mesh.faces()) {
-    const auto v = face_corners(mesh, f);
-    const double a = 0.5 * ((mesh.point(v[1]) - mesh.point(v[0])) % (mesh.point(v[2]) - mesh.point(v[0]))).norm();
-    if (std::isfinite(a)) area += a;
-  }
-  return area;
-}
-
 // Grids over the same box with cell edges h, 2h, 4h, ... (h that of the fine grid, sized for
 // kFiner × the face count), each built on first use. A nearest-face query is exact on any of
 // them; only its cost differs: on a grid of edge c a query whose answer lies at distance D
@@ -50,7 +40,8 @@ class GridLevels {
   static constexpr int kMaxLevels = 12;
 
   GridLevels(const proto::Box& box, const Mesh& mesh) : box_(box), mesh_(mesh) {
-    grids_.emplace_back(box, area_of(mesh), 0.0, kFiner * mesh.n_faces());
+    const auto size = surface_size(mesh);
+    grids_.emplace_back(box, size.area, size.perimeter, kFiner * mesh.n_faces());
     grids_[0].add_all(mesh);
     const auto dims = grids_[0].dims();
     const int widest = std::max({dims[0], dims[1], dims[2]});
@@ -92,7 +83,7 @@ struct OneSided {
 // go in breadth-first order, so that each but the first of a component has a measured neighbour.
 OneSided one_sided(const Mesh& from, const Mesh& to, GridLevels& grids, std::size_t target) {
   OneSided out;
-  const double total_area = area_of(from);
+  const double total_area = surface_size(from).area;
   if (to.n_faces() == 0) {
     out.max = out.rms = std::numeric_limits<double>::infinity();
     return out;

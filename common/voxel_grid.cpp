@@ -62,6 +62,20 @@ std::array<Mesh::VertexHandle, 3> face_corners(const Mesh& mesh, Mesh::FaceHandl
           mesh.to_vertex_handle(mesh.opposite_halfedge_handle(h0))};
 }
 
+SurfaceSize surface_size(const Mesh& mesh) {
+  SurfaceSize out;
+  for (auto f : mesh.faces()) {
+    const auto v = face_corners(mesh, f);
+    const Point &a = mesh.point(v[0]), &b = mesh.point(v[1]), &c = mesh.point(v[2]);
+    const double area = 0.5 * ((b - a) % (c - a)).norm();
+    const double perimeter = (b - a).norm() + (c - b).norm() + (a - c).norm();
+    if (!std::isfinite(area) || !std::isfinite(perimeter)) continue;
+    out.area += area;
+    out.perimeter += perimeter;
+  }
+  return out;
+}
+
 double VoxelGrid::cell_size_for(const proto::Box& raw_box, double surface_area, double perimeter,
                                 std::size_t expected_faces) {
   const proto::Box box = sane_box(raw_box);
@@ -406,12 +420,14 @@ bool VoxelGrid::search(const Point& p, Test&& test, double& best) {
       batch_.erase(std::unique(batch_.begin(), batch_.end()), batch_.end());
     }
     batch_voxels = 0;
+    candidates_tested_ += batch_.size();
     test(std::span<const std::uint32_t>(batch_));
     batch_.clear();
   };
   // Far from a small surface in a large box, the shells or the ball would pass more voxels
-  // than are listed: then every listed face is tested instead, which bounds a query by the
-  // grid's size, not the box's.
+  // than are listed: then the listed voxels are visited instead, nearest first, until the next
+  // is farther than the best face. That bounds a query by the grid's size, not the box's, and
+  // far from a fine surface tests its near side only, not every face.
   const double listed = static_cast<double>(std::max<std::size_t>(used_, 64));
   auto count = [](const int* lo, const int* hi) {
     double n = 1;
@@ -419,9 +435,23 @@ bool VoxelGrid::search(const Point& p, Test&& test, double& best) {
     return n;
   };
   auto scan_all = [&] {
-    for (const Slot& slot : slots_)
-      if (slot.key != 0) append_list(slot.head, batch_);
-    batch_voxels = 2;
+    nearest_first_.clear();
+    const auto row = static_cast<std::size_t>(dims_[0]), layer = row * static_cast<std::size_t>(dims_[1]);
+    for (const Slot& slot : slots_) {
+      if (slot.key == 0) continue;
+      const std::size_t v = slot.key - 1;
+      const double d2 = voxel_sq(int(v % row), int(v / row % dims_[1]), int(v / layer));
+      nearest_first_.push_back({d2, slot.head});
+    }
+    std::sort(nearest_first_.begin(), nearest_first_.end(),
+              [](const auto& l, const auto& r) { return l.first < r.first; });
+    constexpr std::size_t kBatch = 64;  // candidates tested together, between distance checks
+    for (const auto& [d2, list] : nearest_first_) {
+      if (d2 > best) break;
+      append_list(list, batch_);
+      ++batch_voxels;
+      if (batch_.size() >= kBatch) flush();
+    }
     flush();
     return best < std::numeric_limits<double>::infinity();
   };
@@ -552,9 +582,9 @@ std::vector<std::uint32_t> VoxelGrid::faces_at(const Point& p) const {
 
 std::size_t VoxelGrid::memory_bytes() const {
   return slots_.capacity() * sizeof(Slot) + blocks_.capacity() * sizeof(Block) +
-         batch_.capacity() * sizeof(std::uint32_t) +
-         halfedges_.capacity() * sizeof(Mesh::HalfedgeHandle) + corners_.capacity() * sizeof(corners_[0]) +
-         (was_.capacity() + now_.capacity()) * sizeof(std::size_t);
+         batch_.capacity() * sizeof(std::uint32_t) + halfedges_.capacity() * sizeof(Mesh::HalfedgeHandle) +
+         corners_.capacity() * sizeof(corners_[0]) + (was_.capacity() + now_.capacity()) * sizeof(std::size_t) +
+         nearest_first_.capacity() * sizeof(nearest_first_[0]);
 }
 
 }  // namespace meshcast::geometry

@@ -33,6 +33,13 @@ struct FeatureEdgeHit {
 // halfedge h, next(h), next(next(h)) with h = halfedge_handle(f).
 std::array<Mesh::VertexHandle, 3> face_corners(const Mesh& mesh, Mesh::FaceHandle f);
 
+// A mesh's surface area and its faces' summed perimeters (faces with a non-finite one
+// skipped): what the resolution rule below goes by.
+struct SurfaceSize {
+  double area = 0, perimeter = 0;
+};
+SurfaceSize surface_size(const Mesh& mesh);
+
 // Resolution rule: cubic voxels of edge h with h² = kFaceAreasPerVoxel · A / F, A the surface
 // area (the base mesh's) and F the expected final face count, so that a voxel's slice of the
 // surface holds about kFaceAreasPerVoxel final faces. Only the voxels that list a face take
@@ -80,6 +87,9 @@ class VoxelGrid {
   // Faces listed in the voxel that contains p (clamped), for tests and diagnostics.
   std::vector<std::uint32_t> faces_at(const Point& p) const;
   std::size_t entries() const { return entries_; }
+  // Candidates handed to the exact distance tests by all queries so far (a face listed in
+  // several voxels of one batch counts once).
+  std::size_t candidates_tested() const { return candidates_tested_; }
   std::array<int, 3> dims() const { return dims_; }
   double cell_size() const { return cell_; }
   std::size_t memory_bytes() const;
@@ -135,11 +145,13 @@ class VoxelGrid {
   std::vector<Block> blocks_;
   std::uint32_t free_ = kNone;
   std::size_t entries_ = 0;
+  std::size_t candidates_tested_ = 0;
   // Scratch, reused: a query's candidates, their halfedges and corners; move()'s voxel lists.
   std::vector<std::uint32_t> batch_;
   std::vector<Mesh::HalfedgeHandle> halfedges_;
   std::vector<std::array<Mesh::VertexHandle, 3>> corners_;
   std::vector<std::size_t> was_, now_;
+  std::vector<std::pair<double, std::uint32_t>> nearest_first_;  // a scan's voxels: distance², list head
 };
 
 }  // namespace meshcast::geometry

@@ -259,6 +259,38 @@ TEST(VoxelGrid, FarQueryInAHugeBoxIsExactAndBounded) {
   }
 }
 
+// Beside a fine surface, farther than the grid has listed voxels: the query visits the listed
+// voxels nearest first and stops at the best face, so it tests the near side only (testing every
+// listed face took meshcast-compare 11.5 s on fandisk against elephant, 1.8 s now).
+TEST(VoxelGrid, FarQueryTestsTheNearSideOnly) {
+  const Mesh mesh = height_field(60);  // 7,200 faces
+  meshcast::proto::Box box = unit_box();
+  box.max[0] = 40;
+  VoxelGrid grid(box, 0.02);
+  grid.add_all(mesh);
+  for (const Point& p : {Point(39, 0.5, 0), Point(20, 0.9, 0.2), Point(12, 0.1, -0.2)}) {
+    const std::size_t before = grid.candidates_tested();
+    const auto hit = grid.nearest_face(mesh, p);
+    ASSERT_TRUE(hit);
+    EXPECT_DOUBLE_EQ(hit->squared_distance, brute_face(mesh, p)) << p;
+    EXPECT_LT(grid.candidates_tested() - before, mesh.n_faces() / 10) << p;
+    const auto edge = grid.nearest_feature_edge(mesh, p);
+    ASSERT_TRUE(edge);
+    EXPECT_DOUBLE_EQ(edge->squared_distance, brute_feature(mesh, p)) << p;
+  }
+}
+
+TEST(VoxelGrid, SurfaceSizeSumsAreasAndPerimetersOfFiniteFaces) {
+  Mesh mesh;
+  const auto a = mesh.add_vertex(Point(0, 0, 0)), b = mesh.add_vertex(Point(3, 0, 0)),
+             c = mesh.add_vertex(Point(0, 4, 0)), d = mesh.add_vertex(Point(std::nan(""), 1, 1));
+  mesh.add_face(a, b, c);
+  mesh.add_face(b, d, c);  // not finite: skipped
+  const auto size = meshcast::geometry::surface_size(mesh);
+  EXPECT_DOUBLE_EQ(size.area, 6.0);
+  EXPECT_DOUBLE_EQ(size.perimeter, 12.0);
+}
+
 TEST(VoxelGrid, NearestFeatureEdgeMatchesBruteForce) {
   const Mesh mesh = height_field(30);
   VoxelGrid grid(unit_box(), 0.03);
