@@ -330,6 +330,25 @@ void VoxelGrid::append_list(std::uint32_t head, std::vector<std::uint32_t>& out)
     out.insert(out.end(), blocks_[k].items, blocks_[k].items + blocks_[k].count);
 }
 
+void VoxelGrid::begin_query() {
+  for (const std::uint32_t id : taken_ids_) taken_[id] = false;
+  taken_ids_.clear();
+}
+
+// A bit per face id rather than sort and unique: linear in the batch, small enough to stay in
+// cache on a large mesh, and it also drops a face that an earlier batch of the query tested.
+void VoxelGrid::drop_repeats() {
+  std::size_t kept = 0;
+  for (const std::uint32_t id : batch_) {
+    if (id >= taken_.size()) taken_.resize(std::max<std::size_t>(id + 1, 2 * taken_.size()));
+    if (taken_[id]) continue;
+    taken_[id] = true;
+    taken_ids_.push_back(id);
+    batch_[kept++] = id;
+  }
+  batch_.resize(kept);
+}
+
 void VoxelGrid::add(std::uint32_t id, const Point& a, const Point& b, const Point& c) {
   for_each_voxel_of(a, b, c, [&](std::size_t v) { push(v, id); });
 }
@@ -394,7 +413,6 @@ bool VoxelGrid::coarsen(const Mesh& mesh) {
 template <typename Test>
 bool VoxelGrid::search(const Point& p, Test&& test, double& best) {
   if (entries_ == 0) return false;
-  int batch_voxels = 0;
   const auto c = cell_of(p);
   // Squared distance from p to voxel (x, y, z): a voxel farther than the best face so far
   // cannot list a closer one (a closer face has a point in the ball, which that voxel misses).
@@ -411,15 +429,11 @@ bool VoxelGrid::search(const Point& p, Test&& test, double& best) {
   auto visit = [&](int x, int y, int z) {
     if (best < std::numeric_limits<double>::infinity() && voxel_sq(x, y, z) > best) return;
     append_list(head(index(x, y, z)), batch_);
-    ++batch_voxels;
   };
+  begin_query();
   auto flush = [&] {
+    drop_repeats();  // a face listed in several voxels is tested once
     if (batch_.empty()) return;
-    if (batch_voxels > 1) {  // a face listed in several voxels is tested once
-      std::sort(batch_.begin(), batch_.end());
-      batch_.erase(std::unique(batch_.begin(), batch_.end()), batch_.end());
-    }
-    batch_voxels = 0;
     candidates_tested_ += batch_.size();
     test(std::span<const std::uint32_t>(batch_));
     batch_.clear();
@@ -449,7 +463,6 @@ bool VoxelGrid::search(const Point& p, Test&& test, double& best) {
     for (const auto& [d2, list] : nearest_first_) {
       if (d2 > best) break;
       append_list(list, batch_);
-      ++batch_voxels;
       if (batch_.size() >= kBatch) flush();
     }
     flush();
@@ -584,7 +597,8 @@ std::size_t VoxelGrid::memory_bytes() const {
   return slots_.capacity() * sizeof(Slot) + blocks_.capacity() * sizeof(Block) +
          batch_.capacity() * sizeof(std::uint32_t) + halfedges_.capacity() * sizeof(Mesh::HalfedgeHandle) +
          corners_.capacity() * sizeof(corners_[0]) + (was_.capacity() + now_.capacity()) * sizeof(std::size_t) +
-         nearest_first_.capacity() * sizeof(nearest_first_[0]);
+         nearest_first_.capacity() * sizeof(nearest_first_[0]) + taken_.capacity() / 8 +
+         taken_ids_.capacity() * sizeof(std::uint32_t);
 }
 
 }  // namespace meshcast::geometry

@@ -123,6 +123,8 @@ class VoxelGrid {
   template <typename Test>
   bool search(const Point& p, Test&& test, double& best);
   void gather_corners(const Mesh& mesh, std::span<const std::uint32_t> ids);
+  void begin_query();
+  void drop_repeats();  // from batch_, the faces this query has already tested
 
   proto::Box box_;  // as given (made finite), without the pad
   Point origin_{0, 0, 0};
@@ -152,6 +154,8 @@ class VoxelGrid {
   std::vector<std::array<Mesh::VertexHandle, 3>> corners_;
   std::vector<std::size_t> was_, now_;
   std::vector<std::pair<double, std::uint32_t>> nearest_first_;  // a scan's voxels: distance², list head
+  std::vector<bool> taken_;                                      // per face id: tested by this query
+  std::vector<std::uint32_t> taken_ids_;  // the faces whose bit is set, cleared when the next query begins
 };
 
 }  // namespace meshcast::geometry

@@ -280,6 +280,21 @@ TEST(VoxelGrid, FarQueryTestsTheNearSideOnly) {
   }
 }
 
+// A face listed in many voxels, met by the shells and again by the ball, is tested once a query.
+TEST(VoxelGrid, QueryTestsEachFaceOnce) {
+  Mesh mesh;
+  mesh.add_face(mesh.add_vertex(Point(-1, -1, 0)), mesh.add_vertex(Point(3, -1, 0)), mesh.add_vertex(Point(-1, 3, 0)));
+  VoxelGrid grid(unit_box(), 0.1);
+  grid.add_all(mesh);
+  for (const double z : {0.02, 0.08, 0.15, 0.19}) {
+    const std::size_t before = grid.candidates_tested();
+    const auto hit = grid.nearest_face(mesh, Point(0.5, 0.5, z));
+    ASSERT_TRUE(hit);
+    EXPECT_NEAR(hit->squared_distance, z * z, 1e-12);
+    EXPECT_EQ(grid.candidates_tested() - before, 1u) << z;
+  }
+}
+
 TEST(VoxelGrid, SurfaceSizeSumsAreasAndPerimetersOfFiniteFaces) {
   Mesh mesh;
   const auto a = mesh.add_vertex(Point(0, 0, 0)), b = mesh.add_vertex(Point(3, 0, 0)),
