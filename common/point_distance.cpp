@@ -62,11 +62,18 @@ TriangleClosest degenerate(const Point& p, const Point& a, const Point& b, const
 
 // Voronoi regions of the triangle in turn (corners, edges, interior), as in Ericson's
 // "Real-Time Collision Detection" §5.1.5; every division is guarded by its region test.
+// Ericson writes the sub-areas va, vb, vc with dot products, n·(bc × bp) = d3 d6 - d5 d4 and
+// so on (Lagrange's identity), which cancel: their error, relative to the area, is about
+// ε / sin² of the angle at a, so on a sliver they pick the wrong region (a point on it came out
+// 0.13 away). Below sin² = 1e-6 they are taken as the cross products, which err by ε / sin;
+// below sin² = 1e-16 even that exceeds the triangle's width, and its edges are nearer the truth.
 TriangleClosest closest_point_on_triangle(const Point& p, const Point& a, const Point& b, const Point& c) {
   const Point ab = b - a, ac = c - a;
-  const double area2 = (ab % ac).sqrnorm();
+  const Point n = ab % ac;
+  const double area2 = n.sqrnorm();
   const double scale = ab.sqrnorm() * ac.sqrnorm();
-  if (!(area2 > 1e-24 * scale)) return degenerate(p, a, b, c);
+  if (!(area2 > 1e-16 * scale)) return degenerate(p, a, b, c);
+  const bool thin = area2 < 1e-6 * scale;
 
   const Point ap = p - a;
   const double d1 = ab | ap, d2 = ac | ap;
@@ -76,17 +83,17 @@ TriangleClosest closest_point_on_triangle(const Point& p, const Point& a, const 
   const double d3 = ab | bp, d4 = ac | bp;
   if (d3 >= 0 && d4 <= d3) return corner(p, b, 1);
 
-  const double vc = d1 * d4 - d3 * d2;
+  const double vc = thin ? n | (ab % ap) : d1 * d4 - d3 * d2;
   if (vc <= 0 && d1 >= 0 && d3 <= 0) return on_edge(p, a, b, 0, 1, d1 / (d1 - d3));
 
   const Point cp = p - c;
   const double d5 = ab | cp, d6 = ac | cp;
   if (d6 >= 0 && d5 <= d6) return corner(p, c, 2);
 
-  const double vb = d5 * d2 - d1 * d6;
+  const double vb = thin ? n | (ap % ac) : d5 * d2 - d1 * d6;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) return on_edge(p, a, c, 0, 2, d2 / (d2 - d6));
 
-  const double va = d3 * d6 - d5 * d4;
+  const double va = thin ? n | ((c - b) % bp) : d3 * d6 - d5 * d4;
   if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
     return on_edge(p, b, c, 1, 2, (d4 - d3) / ((d4 - d3) + (d5 - d6)));
 

@@ -146,6 +146,27 @@ TEST(PointDistance, DegenerateTrianglesGiveFiniteSegmentDistances) {
   EXPECT_DOUBLE_EQ(all.squared_distance, 25.0);
 }
 
+// Slivers along the diagonal, down to 1e-9 wide: a point above one, inside its outline, is as
+// far as its height (or, thinner than 1e-8 of the edge, as far as the nearest edge). Ericson's
+// sub-areas in dot products put such points up to 0.13 away.
+TEST(PointDistance, SliversAreMeasuredAccurately) {
+  const Point a(0, 0, 0), b(1, 1, 1), across = Point(1, -1, 0) / std::sqrt(2.0), up = Point(1, 1, -2) / std::sqrt(6.0);
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (const double width : {1e-3, 1e-5, 1e-7, 1e-9}) {
+    const Point c = b + across * width;
+    for (int i = 0; i < 2000; ++i) {
+      double s = u(rng), t = u(rng);
+      if (s + t > 1) s = 1 - s, t = 1 - t;
+      const double h = 1e-3 * u(rng);
+      const Point p = a + (b - a) * s + (c - a) * t + up * h;
+      const auto r = closest_point_on_triangle(p, a, b, c);
+      const double tolerance = width < 1e-8 ? width : 1e-12;  // the edges are within the width
+      ASSERT_NEAR(std::sqrt(r.squared_distance), h, tolerance) << width << " " << s << " " << t;
+    }
+  }
+}
+
 TEST(PointDistance, SegmentAgainstDenseSamples) {
   std::mt19937 rng(5);
   for (int i = 0; i < 5000; ++i) {

@@ -89,3 +89,20 @@ TEST(SurfaceDistance, BudgetSamplesAnAreaWeightedSubset) {
   EXPECT_EQ(d.rms, again.rms);
   EXPECT_EQ(d.samples, again.samples);
 }
+
+TEST(SurfaceDistance, SliverReferenceIsMeasured) {
+  // Two triangles 1e-9 wide along the box's diagonal: sized by area alone, the grid's voxels
+  // would be so small that each sliver is listed in millions of them; their perimeter floors
+  // the voxel edge (voxel_grid.hpp).
+  Mesh slivers;
+  const auto a = slivers.add_vertex(Point(0, 0, 0)), b = slivers.add_vertex(Point(1, 1, 1)),
+             c = slivers.add_vertex(Point(1, 1, 1 - 1e-9)), d = slivers.add_vertex(Point(1e-9, 0, 0));
+  slivers.add_face(a, b, c);
+  slivers.add_face(b, a, d);
+  const auto d_self = surface_distance(slivers, slivers);
+  EXPECT_NEAR(d_self.hausdorff, 0, 1e-9);
+  // The square at height 0.5 is farthest from the diagonal at its corners (1, 0) and (0, 1):
+  // sqrt(0.5) from (0.5, 0.5, 0.5), over the slivers' diagonal sqrt(3).
+  const auto d_square = surface_distance(square(4, 0.5), slivers);
+  EXPECT_NEAR(d_square.hausdorff_to_reference, std::sqrt(0.5) / std::sqrt(3.0), 1e-6);
+}
