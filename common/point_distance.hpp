@@ -1,5 +1,6 @@
 // Exact closest points and squared distances from a point to a triangle and to a segment.
-// Degenerate triangles (collinear or coincident corners) fall back to their edges, so no NaN escapes.
+// Degenerate triangles (collinear or coincident corners, or thinner than 1e-8 of their sides) are
+// measured as their edges, so no NaN escapes.
 #pragma once
 
 #include <array>
