@@ -1,5 +1,5 @@
 // Guards the surface distance metric: zero on identical meshes, the exact offset of parallel planes (near and far),
-// one-sidedness, determinism, the sampling budget.
+// one-sidedness, determinism, the sampling budget, a reference of slivers.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -93,7 +93,8 @@ TEST(SurfaceDistance, BudgetSamplesAnAreaWeightedSubset) {
 TEST(SurfaceDistance, SliverReferenceIsMeasured) {
   // Two triangles 1e-9 wide along the box's diagonal: sized by area alone, the grid's voxels
   // would be so small that each sliver is listed in millions of them; their perimeter floors
-  // the voxel edge (voxel_grid.hpp).
+  // the voxel edge (voxel_grid.hpp). A sliver also needs care in the closest point (a point on
+  // one came out 0.13 away: point_distance.cpp).
   Mesh slivers;
   const auto a = slivers.add_vertex(Point(0, 0, 0)), b = slivers.add_vertex(Point(1, 1, 1)),
              c = slivers.add_vertex(Point(1, 1, 1 - 1e-9)), d = slivers.add_vertex(Point(1e-9, 0, 0));
