@@ -1,5 +1,7 @@
 // Guards the rebuild engine (issue 4): lossless and lossy rebuild quality on real models, feature edges, order
 // independence, hostile points, ROI, memory.
+#include "client/rebuild_engine.hpp"
+
 #include <gtest/gtest.h>
 
 #include <OpenMesh/Tools/Utils/MeshCheckerT.hh>
@@ -11,13 +13,13 @@
 #include <sstream>
 
 #include "bench/support/lean_kernel.hpp"
-#include "client/rebuild_engine.hpp"
 #include "common/base_mesh.hpp"
 #include "common/mesh_io.hpp"
 #include "common/surface_distance.hpp"
 #include "proto/quantizer.hpp"
 #include "proto/vertex_packet.hpp"
 #include "server/decompose/decomposer.hpp"
+#include "tests/support/diagonal_slivers.hpp"
 
 using namespace meshcast;
 using client::InsertResult;
@@ -414,12 +416,7 @@ TEST(RebuildEngine, TinyMeshesAndEmptyBase) {
 // listed in hundreds of thousands of them (240 MB and 10 s for 58 points on the fuzzer's
 // base). Their sides now floor the voxel size (voxel_grid.hpp).
 TEST(RebuildEngine, SliverBaseKeepsTheGridSmall) {
-  Mesh slivers;
-  // Two triangles along the unit box's diagonal, 1e-9 wide.
-  const auto a = slivers.add_vertex(Point(0, 0, 0)), b = slivers.add_vertex(Point(1, 1, 1)),
-             c = slivers.add_vertex(Point(1, 1, 1 - 1e-9)), d = slivers.add_vertex(Point(1e-9, 0, 0));
-  slivers.add_face(a, b, c);
-  slivers.add_face(b, a, d);
+  const Mesh slivers = meshcast::testing::diagonal_slivers();
   proto::Box box;
   box.max = {1, 1, 1};
   RebuildEngine engine(slivers, box, proto::FlipParams{}, 100);

@@ -1,10 +1,12 @@
 // Guards the surface distance metric: zero on identical meshes, the exact offset of parallel planes (near and far),
 // one-sidedness, determinism, the sampling budget, a reference of slivers.
+#include "common/surface_distance.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "common/surface_distance.hpp"
+#include "tests/support/diagonal_slivers.hpp"
 
 using meshcast::geometry::Mesh;
 using meshcast::geometry::Point;
@@ -95,11 +97,7 @@ TEST(SurfaceDistance, SliverReferenceIsMeasured) {
   // would be so small that each sliver is listed in millions of them; their perimeter floors
   // the voxel edge (voxel_grid.hpp). A sliver also needs care in the closest point (a point on
   // one came out 0.13 away: point_distance.cpp).
-  Mesh slivers;
-  const auto a = slivers.add_vertex(Point(0, 0, 0)), b = slivers.add_vertex(Point(1, 1, 1)),
-             c = slivers.add_vertex(Point(1, 1, 1 - 1e-9)), d = slivers.add_vertex(Point(1e-9, 0, 0));
-  slivers.add_face(a, b, c);
-  slivers.add_face(b, a, d);
+  const Mesh slivers = meshcast::testing::diagonal_slivers();
   const auto d_self = surface_distance(slivers, slivers);
   EXPECT_NEAR(d_self.hausdorff, 0, 1e-9);
   // The square at height 0.5 is farthest from the diagonal at its corners (1, 0) and (0, 1):
