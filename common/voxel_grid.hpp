@@ -88,7 +88,7 @@ class VoxelGrid {
   std::vector<std::uint32_t> faces_at(const Point& p) const;
   std::size_t entries() const { return entries_; }
   // Candidates handed to the exact distance tests by all queries so far (a face listed in
-  // several voxels of one batch counts once).
+  // several voxels counts once a query).
   std::size_t candidates_tested() const { return candidates_tested_; }
   std::array<int, 3> dims() const { return dims_; }
   double cell_size() const { return cell_; }
