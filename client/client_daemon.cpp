@@ -26,6 +26,7 @@
 #include "common/cli_units.hpp"
 #include "common/logging.hpp"
 #include "common/sd_notify.hpp"
+#include "common/tool_main.hpp"
 #include "common/units.hpp"
 
 namespace meshcast::client {
@@ -462,9 +463,7 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
       ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 24))
       ->type_name("N");
   app.add_option("--log-level", o.log_level, "trace|debug|info|warn|error|off (default info)")
-      ->check([](const std::string& level) {
-        return common::is_log_level(level) ? std::string{} : "unknown log level: " + level;
-      })
+      ->check(common::log_level_validator())
       ->type_name("LEVEL");
   app.add_flag("--check", o.check, "check the options, config file and paths, print what would be done, exit");
   app.add_option("--verify-key", o.verify_key_path,
@@ -472,14 +471,9 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
       ->type_name("FILE");
   app.set_config("--config", "", "read options from this file (TOML or INI: key = value, keys as the long options)")
       ->type_name("FILE");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    std::cout << app.help();
+  if (!common::parse_or_help<UsageError>(app, argc, argv)) {
     *exit_code = 0;
     return std::nullopt;
-  } catch (const CLI::ParseError& e) {
-    throw UsageError(e.what());
   }
   std::string error;
   auto endpoint = common::parse_group(group, &error);

@@ -12,6 +12,7 @@
 #include "client/client_daemon.hpp"
 #include "common/logging.hpp"
 #include "common/multicast.hpp"
+#include "common/tool_main.hpp"
 
 namespace {
 
@@ -63,21 +64,13 @@ int check(const meshcast::client::ClientOptions& o) {
 
 int main(int argc, char** argv) {
   using namespace meshcast;
-  try {
+  // A socket error here is a bad --group or --interface: the user's to fix.
+  return common::run_tool<client::UsageError, std::system_error>("meshcast-client", [&] {
     int exit_code = 0;
     const auto options = client::parse_command_line(argc, argv, &exit_code);
     if (!options) return exit_code;
     if (options->check) return check(*options);
     common::setup_logging(options->log_level, "meshcast-client");
     return client::run_client(*options);
-  } catch (const client::UsageError& e) {
-    std::fprintf(stderr, "meshcast-client: %s\n", e.what());
-    return 2;
-  } catch (const std::system_error& e) {
-    std::fprintf(stderr, "meshcast-client: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "meshcast-client: fatal: %s\n", e.what());
-    return 1;
-  }
+  });
 }

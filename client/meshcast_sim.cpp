@@ -23,6 +23,7 @@
 #include "common/mesh_io.hpp"
 #include "common/signing.hpp"
 #include "common/surface_distance.hpp"
+#include "common/tool_main.hpp"
 #include "proto/datagram.hpp"
 #include "proto/packetizer.hpp"
 #include "proto/stream_file.hpp"
@@ -253,35 +254,16 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(proto::kMinQuantBits, proto::kMaxQuantBits))
       ->type_name("B");
   app.add_option("--log-level", o.log_level, "trace|debug|info|warn|error|off (default warn)")
-      ->check([](const std::string& level) {
-        return common::is_log_level(level) ? std::string{} : "unknown log level: " + level;
-      })
+      ->check(common::log_level_validator())
       ->type_name("LEVEL");
   app.add_option("--sign-key", o.sign_key, "sign every datagram with this Ed25519 secret key (as meshcast-server)")
       ->type_name("FILE");
   app.add_option("--verify-key", o.verify_key, "accept only datagrams signed with this public key (as meshcast-client)")
       ->type_name("FILE");
   app.set_config("--config", "", "read options from this file (TOML or INI)")->type_name("FILE");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    std::cout << app.help();
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "meshcast-sim: %s\n", e.what());
-    return 2;
-  }
-  try {
+  return common::run_tool<UsageError, std::invalid_argument>("meshcast-sim", [&] {
+    if (!common::parse_or_help<UsageError>(app, argc, argv)) return 0;
     common::setup_logging(o.log_level, "meshcast-sim");
     return run(o);
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "meshcast-sim: %s\n", e.what());
-    return 2;
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "meshcast-sim: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "meshcast-sim: fatal: %s\n", e.what());
-    return 1;
-  }
+  });
 }

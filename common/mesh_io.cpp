@@ -67,14 +67,34 @@ struct Declared {
   std::optional<std::size_t> faces;
 };
 
+// Streams turn a failed allocation into a quiet end of input, which the checks below would
+// report as a truncated file: the text is read in one piece, and split into lines by Lines,
+// so that running out of memory throws std::bad_alloc instead.
 bool read_file(const std::string& path, std::string* text) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return false;
-  std::ostringstream s;
-  s << in.rdbuf();
-  *text = s.str();
-  return true;
+  const std::streamoff size = in.tellg();
+  if (size < 0) return false;
+  text->resize(static_cast<std::size_t>(size));
+  in.seekg(0);
+  return static_cast<bool>(in.read(text->data(), size));
 }
+
+// The lines of a text, one at a time, as views into it (std::getline's splitting).
+class Lines {
+ public:
+  explicit Lines(std::string_view text) : rest_(text) {}
+  bool next(std::string_view* line) {
+    if (rest_.empty()) return false;
+    const std::size_t end = rest_.find('\n');
+    *line = rest_.substr(0, end);
+    rest_ = end == std::string_view::npos ? std::string_view{} : rest_.substr(end + 1);
+    return true;
+  }
+
+ private:
+  std::string_view rest_;
+};
 
 // Splits a line into whitespace-separated tokens, stopping at a '#' comment.
 std::vector<std::string_view> tokens(std::string_view line) {
@@ -108,11 +128,11 @@ bool parse_long(std::string_view token, long long* value) {
 // OpenMesh's ascii OFF reader accepts truncated files and stale values silently, so the
 // structure is checked here first, one element per line (as every OFF writer does).
 std::string validate_off(const std::string& text, Declared* declared) {
-  std::istringstream in(text);
-  std::string line;
+  Lines in(text);
+  std::string_view line;
   std::size_t line_no = 0;
   auto next_line = [&](std::vector<std::string_view>* toks) {
-    while (std::getline(in, line)) {
+    while (in.next(&line)) {
       ++line_no;
       *toks = tokens(line);
       if (!toks->empty()) return true;
@@ -170,9 +190,9 @@ std::string validate_off(const std::string& text, Declared* declared) {
 // PLY declares its element counts in the header.
 Declared ply_declared(const std::string& text) {
   Declared d;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
+  Lines in(text);
+  std::string_view line;
+  while (in.next(&line)) {
     const auto toks = tokens(line);
     if (toks.empty()) continue;
     if (toks[0] == "end_header") break;
@@ -188,9 +208,9 @@ Declared ply_declared(const std::string& text) {
 // OBJ has no header: count its "v" and "f" records.
 Declared obj_declared(const std::string& text) {
   Declared d{0, 0};
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
+  Lines in(text);
+  std::string_view line;
+  while (in.next(&line)) {
     const auto toks = tokens(line);
     if (toks.empty()) continue;
     if (toks[0] == "v") ++*d.vertices;

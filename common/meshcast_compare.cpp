@@ -1,38 +1,33 @@
 // meshcast-compare MESH REFERENCE: how far a mesh (a client's snapshot, say) is from a
 // reference surface, as one JSON object: symmetric Hausdorff and RMS distances relative
 // to the reference's bounding-box diagonal, by dense surface sampling (common/surface_distance).
-#include <CLI/CLI.hpp>
 #include <iostream>
+#include <stdexcept>
+
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "common/mesh_io.hpp"
 #include "common/surface_distance.hpp"
+#include "common/tool_main.hpp"
 
-int main(int argc, char** argv) {
-  using namespace meshcast;
-  CLI::App app{"Distance between a mesh and a reference surface, relative to the reference's diagonal"};
+namespace {
+
+using namespace meshcast;
+
+int compare(int argc, char** argv) {
+  CLI::App app{"Distance between a mesh and a reference surface, relative to the reference's diagonal",
+               "meshcast-compare"};
   std::string mesh_path, reference_path;
   std::size_t samples = 0;
   app.add_option("MESH", mesh_path, "Mesh to measure (OFF, OBJ, PLY, STL)")->required();
   app.add_option("REFERENCE", reference_path, "Reference mesh")->required();
   app.add_option("--samples", samples, "Surface samples per direction (0: from the face counts)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
-
+  if (!common::parse_or_help<std::invalid_argument>(app, argc, argv)) return 0;
   const auto mesh = geometry::read_mesh(mesh_path);
-  if (!mesh.ok()) {
-    std::cerr << "meshcast-compare: " << mesh.error << "\n";
-    return 2;
-  }
+  if (!mesh.ok()) throw std::invalid_argument(mesh.error);
   const auto reference = geometry::read_mesh(reference_path);
-  if (!reference.ok()) {
-    std::cerr << "meshcast-compare: " << reference.error << "\n";
-    return 2;
-  }
+  if (!reference.ok()) throw std::invalid_argument(reference.error);
   const auto d = geometry::surface_distance(mesh.mesh, reference.mesh, samples);
   nlohmann::json out = {{"hausdorff", d.hausdorff},
                         {"rms", d.rms},
@@ -43,4 +38,10 @@ int main(int argc, char** argv) {
                         {"reference_vertices", reference.mesh.n_vertices()}};
   std::cout << out.dump() << "\n";
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return common::run_tool<std::invalid_argument>("meshcast-compare", [&] { return compare(argc, argv); });
 }

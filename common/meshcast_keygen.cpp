@@ -1,13 +1,17 @@
 // meshcast-keygen: writes an Ed25519 key pair, the secret for meshcast-server --sign-key
 // (mode 0600) and the public key for meshcast-client --verify-key (mode 0644).
 #include <iostream>
+#include <stdexcept>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "common/signing.hpp"
+#include "common/tool_main.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int keygen(int argc, char** argv) {
   CLI::App app{"meshcast-keygen: writes an Ed25519 key pair for signed broadcasts: the secret key for "
                "meshcast-server --sign-key (mode 0600) and the public key for meshcast-client --verify-key (0644)",
                "meshcast-keygen"};
@@ -19,24 +23,18 @@ int main(int argc, char** argv) {
   app.add_option("--public", public_path, "public key file to write (default: the secret's name + .pub)")
       ->type_name("FILE");
   app.add_flag("--force", force, "replace existing key files");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    std::cout << app.help();
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "meshcast-keygen: " << e.what() << "\n";
-    return 2;
-  }
+  if (!meshcast::common::parse_or_help<std::invalid_argument>(app, argc, argv)) return 0;
   if (public_path.empty()) public_path = secret_path + ".pub";
-  try {
-    const auto key = meshcast::common::SigningKey::generate();
-    meshcast::common::save_key_pair(key, secret_path, public_path, force);
-    std::cout << "wrote " << secret_path << " (secret, 0600) and " << public_path << " (public, 0644); fingerprint "
-              << meshcast::common::fingerprint(key.public_key()) << "\n";
-  } catch (const meshcast::common::KeyFileError& e) {
-    std::cerr << "meshcast-keygen: " << e.what() << "\n";
-    return 2;
-  }
+  const auto key = meshcast::common::SigningKey::generate();
+  meshcast::common::save_key_pair(key, secret_path, public_path, force);
+  std::cout << "wrote " << secret_path << " (secret, 0600) and " << public_path << " (public, 0644); fingerprint "
+            << meshcast::common::fingerprint(key.public_key()) << "\n";
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace meshcast::common;
+  return run_tool<KeyFileError, std::invalid_argument>("meshcast-keygen", [&] { return keygen(argc, argv); });
 }

@@ -20,6 +20,7 @@
 
 #include "common/logging.hpp"
 #include "common/mesh_io.hpp"
+#include "common/tool_main.hpp"
 #include "proto/result.hpp"
 #include "proto/stream_file.hpp"
 #include "server/decompose/decomposer.hpp"
@@ -92,9 +93,7 @@ int inspect(const std::string& path) {
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int prep(int argc, char** argv) {
   CLI::App app{"Decompose a mesh into a base mesh and an ordered vertex stream (.mcs) for meshcast-server.", kTool};
   std::string mesh_path, out_path, inspect_path, log_level = "info";
   server::DecomposeOptions options;
@@ -115,27 +114,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(std::size_t{0}, std::size_t{proto::kMaxStreamVertices}));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")
       ->capture_default_str()
-      ->check([](const std::string& level) {
-        return common::is_log_level(level) ? std::string{} : "unknown log level: " + level;
-      });
+      ->check(common::log_level_validator());
   app.add_option("--inspect", inspect_path, "Print the header and counts of a stream file and exit");
   app.set_config("--config", "", "Read options from an INI/TOML file (keys are the long option names)");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::Error& e) {
-    return fail(e.what());
-  }
-
-  try {
-    common::setup_logging(log_level, kTool);
-  } catch (const std::exception& e) {
-    return fail(e.what());
-  }
+  if (!common::parse_or_help<std::invalid_argument>(app, argc, argv)) return 0;
+  common::setup_logging(log_level, kTool);
 
   if (!inspect_path.empty()) {
     if (!mesh_path.empty() || !out_path.empty()) return fail("--inspect takes no MESH or --output");
@@ -177,4 +161,10 @@ int main(int argc, char** argv) {
   };
   std::cout << summary.dump() << std::endl;
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return common::run_tool<std::invalid_argument>(kTool, [&] { return prep(argc, argv); });
 }

@@ -7,6 +7,7 @@
 
 #include "common/logging.hpp"
 #include "common/multicast.hpp"
+#include "common/tool_main.hpp"
 #include "server/channel.hpp"
 #include "server/server_config.hpp"
 #include "server/server_daemon.hpp"
@@ -34,7 +35,8 @@ int check(const meshcast::server::ServerConfig& config) {
 
 int main(int argc, char** argv) {
   using namespace meshcast;
-  try {
+  // A socket error here is a bad --group, --interface or --source: the user's to fix.
+  return common::run_tool<server::ConfigError, std::system_error>("meshcast-server", [&] {
     int exit_code = 0;
     auto command_line = server::parse_command_line(argc, argv, &exit_code);
     if (!command_line) return exit_code;
@@ -43,14 +45,5 @@ int main(int argc, char** argv) {
     common::setup_logging(config.log_level, "meshcast-server");
     server::ServerDaemon daemon(*command_line, config);
     return daemon.run();
-  } catch (const server::ConfigError& e) {
-    std::fprintf(stderr, "meshcast-server: %s\n", e.what());
-    return 2;
-  } catch (const std::system_error& e) {
-    std::fprintf(stderr, "meshcast-server: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "meshcast-server: fatal: %s\n", e.what());
-    return 1;
-  }
+  });
 }

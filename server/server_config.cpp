@@ -9,6 +9,7 @@
 
 #include "common/cli_units.hpp"
 #include "common/logging.hpp"
+#include "common/tool_main.hpp"
 #include "common/units.hpp"
 #include "proto/datagram.hpp"
 #include "proto/types.hpp"
@@ -172,14 +173,9 @@ std::optional<CommandLine> parse_command_line(int argc, const char* const* argv,
   app.add_option("--config", result.config_path, "config file: top-level defaults and one [section] per channel")
       ->type_name("FILE");
   app.add_flag("--check", result.check, "check the options, config and models, print what would be sent, exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    std::cout << app.help();
+  if (!common::parse_or_help<ConfigError>(app, argc, argv)) {
     *exit_code = 0;
     return std::nullopt;
-  } catch (const CLI::ParseError& e) {
-    throw ConfigError(e.what());
   }
   for (const auto& [key, value] : values) {
     if (app.count("--" + key) > 0) result.settings[key] = value;

@@ -23,6 +23,8 @@ if(NOT MESHCAST_FUZZ)
   meshcast_test_folder(server meshcast_server)
   meshcast_test_folder(client meshcast_client meshcast_server)
   # Tests that run the daemons need them built, even when only the tests are built.
+  add_dependencies(common_tests meshcast-prep meshcast-server meshcast-client meshcast-sim meshcast-compare
+                   meshcast-keygen)
   add_dependencies(server_tests meshcast-server meshcast-prep)
   add_dependencies(client_tests meshcast-client meshcast-server meshcast-prep meshcast-sim)
 endif()

@@ -1,0 +1,55 @@
+// What every meshcast tool does at its edges, in one place: the command line parsed, the log
+// level checked, and an exception that escapes the tool's work turned into one line on stderr
+// and an exit code. Never an abort: meshcast-prep and meshcast-compare used to die with
+// "terminate called" (exit 134) when memory ran out.
+#pragma once
+
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "common/logging.hpp"
+
+namespace meshcast::common {
+
+// Exit codes shared by the tools: 0 done, 1 a fatal run-time error, 2 bad usage or bad input.
+constexpr int kExitFatal = 1;
+constexpr int kExitUsage = 2;
+
+// Parses argv into `app`; false once --help has printed the help (the tool then exits 0).
+// A bad option throws Error with CLI11's one-line message.
+template <typename Error>
+bool parse_or_help(CLI::App& app, int argc, const char* const* argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();
+    return false;
+  } catch (const CLI::ParseError& e) {
+    throw Error(e.what());
+  }
+  return true;
+}
+
+// Runs work(), a tool's body, and returns its exit code. An exception of one of the Usage
+// types is the user's to fix: "tool: what", exit 2. Any other: "tool: fatal: what", exit 1.
+template <typename... Usage, typename Work>
+int run_tool(const char* tool, Work&& work) {
+  try {
+    return work();
+  } catch (const std::exception& e) {
+    const bool usage = (false || ... || (dynamic_cast<const Usage*>(&e) != nullptr));
+    std::fprintf(stderr, usage ? "%s: %s\n" : "%s: fatal: %s\n", tool, e.what());
+    return usage ? kExitUsage : kExitFatal;
+  }
+}
+
+inline CLI::Validator log_level_validator() {
+  return CLI::Validator(
+      [](std::string& level) { return is_log_level(level) ? std::string{} : "unknown log level: " + level; }, "LEVEL");
+}
+
+}  // namespace meshcast::common

@@ -1,0 +1,148 @@
+// Guards the tools' shared edges (common/tool_main.hpp): exit codes and one-line messages, and
+// that a tool out of memory says so and exits 1 instead of aborting.
+#include "common/tool_main.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <new>
+#include <stdexcept>
+#include <string>
+
+#include "../temp_dir.hpp"
+
+namespace {
+
+using meshcast::common::parse_or_help;
+using meshcast::common::run_tool;
+
+struct BadUsage : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+TEST(RunTool, PassesTheWorksExitCodeThrough) {
+  EXPECT_EQ(run_tool<BadUsage>("tool", [] { return 3; }), 3);
+}
+
+TEST(RunTool, AUsageErrorIsOneLineAndExit2) {
+  ::testing::internal::CaptureStderr();
+  const int code =
+      run_tool<BadUsage, std::invalid_argument>("tool", []() -> int { throw std::invalid_argument("no"); });
+  EXPECT_EQ(code, 2);
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "tool: no\n");
+}
+
+TEST(RunTool, AnyOtherErrorIsFatalAndExit1) {
+  ::testing::internal::CaptureStderr();
+  const int code = run_tool<BadUsage>("tool", []() -> int { throw std::bad_alloc(); });
+  EXPECT_EQ(code, 1);
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "tool: fatal: std::bad_alloc\n");
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(run_tool("tool", []() -> int { throw BadUsage("not listed as usage here"); }), 1);
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "tool: fatal: not listed as usage here\n");
+}
+
+TEST(ParseOrHelp, HelpPrintsAndStopsABadOptionThrows) {
+  CLI::App app{"test tool", "tool"};
+  int n = 0;
+  app.add_option("--n", n, "a number")->check(CLI::Range(1, 9));
+  const char* help[] = {"tool", "--help"};
+  ::testing::internal::CaptureStdout();
+  EXPECT_FALSE(parse_or_help<BadUsage>(app, 2, help));
+  EXPECT_NE(::testing::internal::GetCapturedStdout().find("--n"), std::string::npos);
+  const char* bad[] = {"tool", "--n", "12"};
+  EXPECT_THROW(parse_or_help<BadUsage>(app, 3, bad), BadUsage);
+  const char* good[] = {"tool", "--n", "4"};
+  EXPECT_TRUE(parse_or_help<BadUsage>(app, 3, good));
+  EXPECT_EQ(n, 4);
+}
+
+// Every tool, the same contract: --help exits 0 with the usage on stdout; an unknown option
+// exits 2 with one line on stderr that names the tool.
+class ToolCommandLine : public meshcast::testing::TempDirTest {
+ protected:
+  int run(const std::string& tool_and_args, std::string* out, std::string* err) {
+    const auto out_path = dir_ / "stdout.txt", err_path = dir_ / "stderr.txt";
+    const std::string command =
+        std::string(MESHCAST_BIN_DIR) + "/" + tool_and_args + " >" + out_path.string() + " 2>" + err_path.string();
+    const int status = std::system(command.c_str());
+    std::ifstream o(out_path), e(err_path);
+    out->assign(std::istreambuf_iterator<char>(o), std::istreambuf_iterator<char>());
+    err->assign(std::istreambuf_iterator<char>(e), std::istreambuf_iterator<char>());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+};
+
+TEST_F(ToolCommandLine, HelpExits0AndAnUnknownOptionExits2WithOneLine) {
+  for (const std::string tool :
+       {"meshcast-prep", "meshcast-server", "meshcast-client", "meshcast-sim", "meshcast-compare", "meshcast-keygen"}) {
+    std::string out, err;
+    EXPECT_EQ(run(tool + " --help", &out, &err), 0) << tool;
+    EXPECT_NE(out.find("Usage: " + tool), std::string::npos) << tool << ": " << out;
+    EXPECT_EQ(run(tool + " --no-such-option", &out, &err), 2) << tool;
+    EXPECT_EQ(err.rfind(tool + ": ", 0), 0u) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  }
+}
+
+// The tools that load whole meshes, given one that does not fit under a 48 MiB address space
+// limit (their own start-up needs under 10 MiB). Before common::run_tool, meshcast-prep and
+// meshcast-compare died by std::terminate: "terminate called after throwing ...", exit 134.
+class ToolOutOfMemory : public meshcast::testing::TempDirTest {
+ protected:
+  void SetUp() override {
+#if defined(__SANITIZE_ADDRESS__)
+    GTEST_SKIP() << "AddressSanitizer reserves terabytes of address space: no limit fits it";
+#endif
+    TempDirTest::SetUp();
+    // A 600 x 600 grid: 360k vertices, 718k triangles, about 90 MB as an OpenMesh mesh.
+    constexpr int n = 600;
+    mesh_ = (dir_ / "grid.off").string();
+    std::FILE* f = std::fopen(mesh_.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fprintf(f, "OFF\n%d %d 0\n", n * n, 2 * (n - 1) * (n - 1));
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) std::fprintf(f, "%d %d %d\n", x, y, (x * y) % 7);
+    for (int y = 0; y + 1 < n; ++y)
+      for (int x = 0; x + 1 < n; ++x) {
+        const int v = y * n + x;
+        std::fprintf(f, "3 %d %d %d\n3 %d %d %d\n", v, v + 1, v + n + 1, v, v + n + 1, v + n);
+      }
+    std::fclose(f);
+  }
+
+  // Runs a tool under the limit; its exit code, and stderr in *err.
+  int run_limited(const std::string& tool_and_args, std::string* err) {
+    const auto err_path = dir_ / "stderr.txt";
+    const std::string command = "ulimit -v 49152 && exec " + std::string(MESHCAST_BIN_DIR) + "/" + tool_and_args +
+                                " >/dev/null 2>" + err_path.string();
+    const int status = std::system(command.c_str());
+    std::ifstream in(err_path);
+    err->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+
+  void expect_fatal(const std::string& tool, const std::string& args) {
+    std::string err;
+    EXPECT_EQ(run_limited(tool + " " + args, &err), 1) << tool << ": " << err;
+    EXPECT_EQ(err, tool + ": fatal: std::bad_alloc\n");
+  }
+
+  std::string mesh_;
+};
+
+TEST_F(ToolOutOfMemory, PrepReportsItAndExits1) {
+  expect_fatal("meshcast-prep", mesh_ + " -o " + (dir_ / "out.mcs").string() + " --log-level off");
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "out.mcs"));
+}
+
+TEST_F(ToolOutOfMemory, CompareReportsItAndExits1) { expect_fatal("meshcast-compare", mesh_ + " " + mesh_); }
+
+TEST_F(ToolOutOfMemory, SimReportsItAndExits1) { expect_fatal("meshcast-sim", mesh_); }
+
+}  // namespace
