@@ -6,6 +6,7 @@
 #include <optional>
 #include <vector>
 
+#include "common/grid_levels.hpp"
 #include "common/voxel_grid.hpp"
 
 namespace meshcast::geometry {
@@ -25,52 +26,6 @@ void grow(proto::Box& box, const Mesh& mesh, bool& any) {
     any = true;
   }
 }
-
-// Grids over the same box with cell edges h, 2h, 4h, ... (h that of the fine grid, sized for
-// kFiner × the face count), each built on first use. A nearest-face query is exact on any of
-// them; only its cost differs: on a grid of edge c a query whose answer lies at distance D
-// scans about (2D/c + 1)³ voxels, and each voxel lists about (c/h)² × 2.5 faces. So a query
-// with a known upper bound on D goes to the finest grid whose cell is at least D / kReach.
-class GridLevels {
- public:
-  // The fine grid is sized for 8× the face count: voxels of ~2.5 face areas instead of 20,
-  // so a query near the surface tests a few faces instead of dozens.
-  static constexpr std::size_t kFiner = 8;
-  static constexpr double kReach = 4;  // at most ~(2·4 + 1)³ = 729 voxels per query
-  static constexpr int kMaxLevels = 12;
-
-  GridLevels(const proto::Box& box, const Mesh& mesh) : box_(box), mesh_(mesh) {
-    const auto size = surface_size(mesh);
-    grids_.emplace_back(box, size.area, size.perimeter, kFiner * mesh.n_faces());
-    grids_[0].add_all(mesh);
-    const auto dims = grids_[0].dims();
-    const int widest = std::max({dims[0], dims[1], dims[2]});
-    // Coarser levels only while they still split the box (down to a few voxels across).
-    for (int cells = widest; cells > 4 && levels_ < kMaxLevels; cells /= 2) ++levels_;
-  }
-
-  // Exact nearest face to p; `bound` is an upper bound on its distance (infinity if unknown).
-  std::optional<FaceHit> nearest(const Point& p, double bound) {
-    int level = 0;
-    while (level + 1 < levels_ && bound > kReach * cell(level)) ++level;
-    return grid(level).nearest_face(mesh_, p);
-  }
-
- private:
-  double cell(int level) const { return std::ldexp(grids_[0].cell_size(), level); }
-  VoxelGrid& grid(int level) {
-    while (static_cast<int>(grids_.size()) <= level) {
-      grids_.emplace_back(box_, cell(static_cast<int>(grids_.size())));
-      grids_.back().add_all(mesh_);
-    }
-    return grids_[level];
-  }
-
-  proto::Box box_;
-  const Mesh& mesh_;
-  std::vector<VoxelGrid> grids_;
-  int levels_ = 1;
-};
 
 struct OneSided {
   double max = 0, rms = 0;

@@ -1,0 +1,46 @@
+// Voxel grids over one mesh at cell edges h, 2h, 4h, ..., for nearest-face queries whose
+// answer may lie far away (surface_distance's samples on a mesh far from the other one).
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "common/mesh.hpp"
+#include "common/voxel_grid.hpp"
+#include "proto/types.hpp"
+
+namespace meshcast::geometry {
+
+// The fine grid (edge h) is sized by the resolution rule for kFiner × the face count; the
+// coarser ones are built on first use. A nearest-face query is exact on any of them; only its
+// cost differs: on a grid of edge c a query whose answer lies at distance D scans about
+// (2D/c + 1)³ voxels, and each voxel lists about (c/h)² × 2.5 faces. So a query with a known
+// upper bound on D goes to the finest grid whose cell is at least D / kReach.
+class GridLevels {
+ public:
+  // Voxels of ~2.5 face areas instead of 20, so a query near the surface tests a few faces
+  // instead of dozens.
+  static constexpr std::size_t kFiner = 8;
+  static constexpr double kReach = 4;  // at most ~(2·4 + 1)³ = 729 voxels per query
+  static constexpr int kMaxLevels = 12;
+
+  // `mesh` must outlive this, unchanged; every query point should lie in `box`.
+  GridLevels(const proto::Box& box, const Mesh& mesh);
+
+  // Exact nearest face to p; `bound` is an upper bound on its distance (infinity if unknown).
+  std::optional<FaceHit> nearest(const Point& p, double bound);
+
+  const VoxelGrid& finest() const { return grids_[0]; }
+  int levels() const { return levels_; }
+
+ private:
+  double cell(int level) const;
+  VoxelGrid& grid(int level);
+
+  proto::Box box_;
+  const Mesh& mesh_;
+  std::vector<VoxelGrid> grids_;
+  int levels_ = 1;
+};
+
+}  // namespace meshcast::geometry
