@@ -107,7 +107,7 @@ bool RebuildEngine::coincides(const Point& p, Mesh::VertexHandle v) const {
   return (p - mesh_.point(v)).sqrnorm() <= coincident_sq_;
 }
 
-InsertResult RebuildEngine::insert(const Point& p, bool feature) {
+std::optional<InsertResult> RebuildEngine::discard(const Point& p) {
   for (int a = 0; a < 3; ++a) {
     // Written so that NaN fails too.
     if (!(p[a] >= box_.min[a] && p[a] <= box_.max[a])) {
@@ -119,6 +119,15 @@ InsertResult RebuildEngine::insert(const Point& p, bool feature) {
     ++stats_.outside_roi;
     return InsertResult::outside_roi;
   }
+  return std::nullopt;
+}
+
+InsertResult RebuildEngine::insert(const Point& p, bool feature) {
+  if (const auto discarded = discard(p)) return *discarded;
+  return insert_kept(p, feature);
+}
+
+InsertResult RebuildEngine::insert_kept(const Point& p, bool feature) {
   InsertResult r = InsertResult::rejected;
   if (mesh_.n_vertices() < vertex_cap_) r = feature && feature_edges_ > 0 ? insert_feature(p) : insert_normal(p);
   switch (r) {
@@ -143,6 +152,8 @@ void RebuildEngine::insert_batch(std::span<const StreamPoint> points) {
     scale[a] = extent > 0 ? double(geometry::kMortonMaxCell) / extent : 0.0;
   }
   for (std::uint32_t i = 0; i < points.size(); ++i) {
+    // Discarded first: a client with a small region of interest sorts only what it keeps.
+    if (discard(points[i].position)) continue;
     std::uint64_t key = 0;
     for (int a = 0; a < 3; ++a) {
       const double t = (points[i].position[a] - box_.min[a]) * scale[a];
@@ -154,7 +165,7 @@ void RebuildEngine::insert_batch(std::span<const StreamPoint> points) {
     order_.emplace_back(key, i);
   }
   std::sort(order_.begin(), order_.end());
-  for (const auto& [key, i] : order_) insert(points[i].position, points[i].feature);
+  for (const auto& [key, i] : order_) insert_kept(points[i].position, points[i].feature);
 }
 
 InsertResult RebuildEngine::insert_normal(const Point& p) {

@@ -104,6 +104,9 @@ class RebuildEngine {
   void record_ops(std::vector<MeshOp>* log) { ops_ = log; }
 
  private:
+  // The outcome for a point outside the box or the region of interest (counted); nullopt to keep it.
+  std::optional<InsertResult> discard(const geometry::Point& p);
+  InsertResult insert_kept(const geometry::Point& p, bool feature);
   InsertResult insert_normal(const geometry::Point& p);
   InsertResult insert_feature(const geometry::Point& p);
   bool try_face_split(geometry::Mesh::FaceHandle f, const geometry::Point& p);
