@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -30,11 +31,6 @@ namespace {
 using namespace meshcast;
 
 constexpr const char* kTool = "meshcast-prep";
-
-int fail(const std::string& message) {
-  std::cerr << kTool << ": " << message << "\n";
-  return 2;
-}
 
 // Write to a temporary file beside `path`, then rename: a reader never sees half a file, and a
 // failed run leaves nothing behind.
@@ -65,11 +61,12 @@ bool write_atomically(const std::string& path, const std::vector<std::uint8_t>& 
 
 int inspect(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(path + ": cannot open file");
+  if (!in) throw std::invalid_argument(path + ": cannot open file");
   const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const auto decoded = proto::decode_stream_file(bytes);
   if (!decoded)
-    return fail(path + ": not a valid stream file (" + std::string(proto::to_string(decoded.error())) + ")");
+    throw std::invalid_argument(path + ": not a valid stream file (" + std::string(proto::to_string(decoded.error())) +
+                                ")");
   const proto::Stream& s = *decoded;
   std::size_t feature_vertices = 0, feature_stream = 0;
   for (bool f : s.base.feature_vertex) feature_vertices += f;
@@ -122,14 +119,14 @@ int prep(int argc, char** argv) {
   common::setup_logging(log_level, kTool);
 
   if (!inspect_path.empty()) {
-    if (!mesh_path.empty() || !out_path.empty()) return fail("--inspect takes no MESH or --output");
+    if (!mesh_path.empty() || !out_path.empty()) throw std::invalid_argument("--inspect takes no MESH or --output");
     return inspect(inspect_path);
   }
-  if (mesh_path.empty()) return fail("missing MESH (see --help)");
-  if (out_path.empty()) return fail("missing -o OUT.mcs (see --help)");
+  if (mesh_path.empty()) throw std::invalid_argument("missing MESH (see --help)");
+  if (out_path.empty()) throw std::invalid_argument("missing -o OUT.mcs (see --help)");
 
   auto loaded = geometry::read_mesh(mesh_path);
-  if (!loaded.ok()) return fail(loaded.error);
+  if (!loaded.ok()) throw std::invalid_argument(loaded.error);
   if (loaded.dropped_isolated > 0) spdlog::warn("dropped {} isolated vertices", loaded.dropped_isolated);
   if (loaded.dropped_degenerate > 0) spdlog::warn("dropped {} zero-area faces", loaded.dropped_degenerate);
   spdlog::info("{}: {} vertices, {} faces", mesh_path, loaded.mesh.n_vertices(), loaded.mesh.n_faces());
@@ -139,10 +136,12 @@ int prep(int argc, char** argv) {
   try {
     decomposition = server::decompose(loaded.mesh, options);
   } catch (const std::invalid_argument& e) {
-    return fail(mesh_path + ": " + e.what());
+    throw std::invalid_argument(mesh_path + ": " + e.what());
   }
   std::string error;
-  if (!write_atomically(out_path, proto::encode_stream_file(decomposition.stream), &error)) return fail(error);
+  // A path that cannot be written is the user's to fix, like a bad option (exit 2).
+  if (!write_atomically(out_path, proto::encode_stream_file(decomposition.stream), &error))
+    throw std::invalid_argument(error);
 
   const auto& s = decomposition.summary;
   const nlohmann::json summary = {
