@@ -62,14 +62,14 @@ TEST(ParseOrHelp, HelpPrintsAndStopsABadOptionThrows) {
   EXPECT_EQ(n, 4);
 }
 
-// Every tool, the same contract: --help exits 0 with the usage on stdout; an unknown option
-// exits 2 with one line on stderr that names the tool.
-class ToolCommandLine : public meshcast::testing::TempDirTest {
+// Runs a built tool through the shell (`shell_prefix` first: a ulimit, say) in the test's folder;
+// its exit code, with stdout and stderr in *out and *err.
+class ToolRunTest : public meshcast::testing::TempDirTest {
  protected:
-  int run(const std::string& tool_and_args, std::string* out, std::string* err) {
+  int run(const std::string& tool_and_args, std::string* out, std::string* err, const std::string& shell_prefix = "") {
     const auto out_path = dir_ / "stdout.txt", err_path = dir_ / "stderr.txt";
-    const std::string command =
-        std::string(MESHCAST_BIN_DIR) + "/" + tool_and_args + " >" + out_path.string() + " 2>" + err_path.string();
+    const std::string command = shell_prefix + std::string(MESHCAST_BIN_DIR) + "/" + tool_and_args + " >" +
+                                out_path.string() + " 2>" + err_path.string();
     const int status = std::system(command.c_str());
     std::ifstream o(out_path), e(err_path);
     out->assign(std::istreambuf_iterator<char>(o), std::istreambuf_iterator<char>());
@@ -77,6 +77,10 @@ class ToolCommandLine : public meshcast::testing::TempDirTest {
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   }
 };
+
+// Every tool, the same contract: --help exits 0 with the usage on stdout; an unknown option
+// exits 2 with one line on stderr that names the tool.
+using ToolCommandLine = ToolRunTest;
 
 TEST_F(ToolCommandLine, HelpExits0AndAnUnknownOptionExits2WithOneLine) {
   for (const std::string tool :
@@ -93,13 +97,13 @@ TEST_F(ToolCommandLine, HelpExits0AndAnUnknownOptionExits2WithOneLine) {
 // The tools that load whole meshes, given one that does not fit under a 48 MiB address space
 // limit (their own start-up needs under 10 MiB). Before common::run_tool, meshcast-prep and
 // meshcast-compare died by std::terminate: "terminate called after throwing ...", exit 134.
-class ToolOutOfMemory : public meshcast::testing::TempDirTest {
+class ToolOutOfMemory : public ToolRunTest {
  protected:
   void SetUp() override {
 #if defined(__SANITIZE_ADDRESS__)
     GTEST_SKIP() << "AddressSanitizer reserves terabytes of address space: no limit fits it";
 #endif
-    TempDirTest::SetUp();
+    ToolRunTest::SetUp();
     // A 600 x 600 grid: 360k vertices, 718k triangles, about 90 MB as an OpenMesh mesh.
     constexpr int n = 600;
     mesh_ = (dir_ / "grid.off").string();
@@ -116,20 +120,9 @@ class ToolOutOfMemory : public meshcast::testing::TempDirTest {
     std::fclose(f);
   }
 
-  // Runs a tool under the limit; its exit code, and stderr in *err.
-  int run_limited(const std::string& tool_and_args, std::string* err) {
-    const auto err_path = dir_ / "stderr.txt";
-    const std::string command = "ulimit -v 49152 && exec " + std::string(MESHCAST_BIN_DIR) + "/" + tool_and_args +
-                                " >/dev/null 2>" + err_path.string();
-    const int status = std::system(command.c_str());
-    std::ifstream in(err_path);
-    err->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  }
-
   void expect_fatal(const std::string& tool, const std::string& args) {
-    std::string err;
-    EXPECT_EQ(run_limited(tool + " " + args, &err), 1) << tool << ": " << err;
+    std::string out, err;
+    EXPECT_EQ(run(tool + " " + args, &out, &err, "ulimit -v 49152 && exec "), 1) << tool << ": " << err;
     EXPECT_EQ(err, tool + ": fatal: std::bad_alloc\n");
   }
 
