@@ -8,7 +8,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "client/atomic_file.hpp"
+#include "common/atomic_file.hpp"
 
 namespace meshcast::client {
 namespace {
@@ -40,7 +40,7 @@ bool write_temporary(const geometry::Mesh& mesh, const std::string& temporary, g
   } else {
     ok = geometry::write_mesh(mesh, temporary, format, error);
   }
-  if (!ok || !sync_path(temporary, error)) {
+  if (!ok || !common::sync_path(temporary, error)) {
     ::unlink(temporary.c_str());
     return false;
   }
@@ -51,9 +51,9 @@ bool write_temporary(const geometry::Mesh& mesh, const std::string& temporary, g
 
 bool write_mesh_atomically(const geometry::Mesh& mesh, const std::string& path, geometry::MeshFormat format,
                            std::string* error) {
-  const std::string temporary = temporary_path(path);
+  const std::string temporary = common::temporary_path(path);
   if (!write_temporary(mesh, temporary, format, error)) return false;
-  if (!publish(temporary, path, error)) {
+  if (!common::publish(temporary, path, error)) {
     ::unlink(temporary.c_str());
     return false;
   }
@@ -114,28 +114,28 @@ std::optional<std::string> SnapshotWriter::write(const geometry::Mesh& mesh, std
   const std::string model = safe_model_name(model_name);
   const std::string path = (fs::path(directory_) / numbered_name(model, next_sequence(model), format_)).string();
   const std::string latest = latest_path(model);
-  const std::string temporary = temporary_path(path);
+  const std::string temporary = common::temporary_path(path);
 
   if (!write_temporary(mesh, temporary, format_, error)) return std::nullopt;
   // One file, two names: the numbered one and, through a hard link renamed into
   // place, the stable latest one; readers of either see a complete file.
-  const std::string latest_temporary = temporary_path(latest);
+  const std::string latest_temporary = common::temporary_path(latest);
   ::unlink(latest_temporary.c_str());
   const bool linked = ::link(temporary.c_str(), latest_temporary.c_str()) == 0;
-  if (!publish(temporary, path, error)) {
+  if (!common::publish(temporary, path, error)) {
     ::unlink(temporary.c_str());
     if (linked) ::unlink(latest_temporary.c_str());
     return std::nullopt;
   }
   if (linked) {
-    if (!publish(latest_temporary, latest, error)) {
+    if (!common::publish(latest_temporary, latest, error)) {
       ::unlink(latest_temporary.c_str());
       return std::nullopt;
     }
   } else {
     // No hard links on this file system: copy, then publish the copy.
     fs::copy_file(path, latest_temporary, fs::copy_options::overwrite_existing, ec);
-    if (ec || !publish(latest_temporary, latest, error)) {
+    if (ec || !common::publish(latest_temporary, latest, error)) {
       if (ec && error) *error = latest_temporary + ": " + ec.message();
       ::unlink(latest_temporary.c_str());
       return std::nullopt;

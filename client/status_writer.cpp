@@ -4,7 +4,7 @@
 #include <ctime>
 #include <sstream>
 
-#include "client/atomic_file.hpp"
+#include "common/atomic_file.hpp"
 
 namespace meshcast::client {
 namespace {
@@ -133,9 +133,9 @@ StatusWriter::StatusWriter(std::string status_path, std::string metrics_path)
 
 bool StatusWriter::write(const StatusReport& report, std::string* error) {
   bool ok = true;
-  if (!status_path_.empty()) ok = write_file_atomically(status_path_, to_json(report).dump(2) + "\n", error);
+  if (!status_path_.empty()) ok = common::write_file_atomically(status_path_, to_json(report).dump(2) + "\n", error);
   if (!metrics_path_.empty())
-    ok = write_file_atomically(metrics_path_, to_prometheus(report), ok ? error : nullptr) && ok;
+    ok = common::write_file_atomically(metrics_path_, to_prometheus(report), ok ? error : nullptr) && ok;
   return ok;
 }
 

@@ -1,12 +1,6 @@
 // meshcast-prep: turns a mesh file into a .mcs stream (base mesh + ordered vertex stream, §3.4),
 // or with --inspect prints a stream file's header and counts.
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -19,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "common/atomic_file.hpp"
 #include "common/logging.hpp"
 #include "common/mesh_io.hpp"
 #include "common/tool_main.hpp"
@@ -31,33 +26,6 @@ namespace {
 using namespace meshcast;
 
 constexpr const char* kTool = "meshcast-prep";
-
-// Write to a temporary file beside `path`, then rename: a reader never sees half a file, and a
-// failed run leaves nothing behind.
-bool write_atomically(const std::string& path, const std::vector<std::uint8_t>& bytes, std::string* error) {
-  std::string temp = path + ".tmp-XXXXXX";
-  const int fd = ::mkstemp(temp.data());
-  if (fd < 0) {
-    *error = "cannot create a file beside " + path + ": " + std::strerror(errno);
-    return false;
-  }
-  std::size_t done = 0;
-  bool ok = true;
-  while (ok && done < bytes.size()) {
-    const auto n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) ok = false;
-    else done += static_cast<std::size_t>(n);
-  }
-  if (ok) ok = ::fchmod(fd, 0644) == 0 && ::fsync(fd) == 0;
-  if (::close(fd) != 0) ok = false;
-  if (ok && std::rename(temp.c_str(), path.c_str()) != 0) ok = false;
-  if (!ok) {
-    *error = "cannot write " + path + ": " + std::strerror(errno);
-    ::unlink(temp.c_str());
-  }
-  return ok;
-}
 
 int inspect(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -140,7 +108,8 @@ int prep(int argc, char** argv) {
   }
   std::string error;
   // A path that cannot be written is the user's to fix, like a bad option (exit 2).
-  if (!write_atomically(out_path, proto::encode_stream_file(decomposition.stream), &error))
+  const auto bytes = proto::encode_stream_file(decomposition.stream);
+  if (!common::write_file_atomically(out_path, {reinterpret_cast<const char*>(bytes.data()), bytes.size()}, &error))
     throw std::invalid_argument(error);
 
   const auto& s = decomposition.summary;

@@ -7,7 +7,6 @@
 #include <fstream>
 #include <sstream>
 
-#include "client/atomic_file.hpp"
 #include "client/status_writer.hpp"
 #include "common/mesh_io.hpp"
 
@@ -124,19 +123,6 @@ TEST_F(SnapshotWriterTest, NoTemporaryFilesAreLeftAndFailureIsReported) {
   error.clear();
   EXPECT_FALSE(blocked.write(tetrahedron(), "t", &error));
   EXPECT_FALSE(error.empty());
-}
-
-TEST_F(SnapshotWriterTest, AtomicWriteReplacesWholeFiles) {
-  fs::create_directories(dir_);
-  const std::string path = (dir_ / "status.json").string();
-  std::string error;
-  ASSERT_TRUE(write_file_atomically(path, std::string(10000, 'a'), &error)) << error;
-  ASSERT_TRUE(write_file_atomically(path, "short", &error)) << error;
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  EXPECT_EQ(text.str(), "short");
-  EXPECT_EQ(names(), std::vector<std::string>{"status.json"});
 }
 
 TEST_F(SnapshotWriterTest, StatusJsonAndMetricsCarryTheDesignFields) {

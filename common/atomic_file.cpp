@@ -1,14 +1,16 @@
-#include "client/atomic_file.hpp"
+#include "common/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 
-namespace meshcast::client {
+namespace meshcast::common {
 namespace {
 
 bool fail(std::string* error, const std::string& what) {
@@ -19,6 +21,15 @@ bool fail(std::string* error, const std::string& what) {
 std::string parent_of(const std::string& path) {
   const auto parent = std::filesystem::path(path).parent_path();
   return parent.empty() ? std::string(".") : parent.string();
+}
+
+// Closes fd (if open) and removes the temporary file, keeping the errno that made the write fail.
+bool abandon(int fd, const std::string& temporary, std::string* error, const std::string& what) {
+  const int saved = errno;
+  if (fd >= 0) ::close(fd);
+  ::unlink(temporary.c_str());
+  errno = saved;
+  return fail(error, what);
 }
 
 }  // namespace
@@ -32,53 +43,43 @@ std::string temporary_path(const std::string& path) {
 
 bool sync_path(const std::string& path, std::string* error) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return fail(error, path);
+  if (fd < 0) return fail(error, "cannot open " + path);
   const bool ok = ::fsync(fd) == 0;
   const int saved = errno;
   ::close(fd);
   errno = saved;
-  return ok || fail(error, "fsync " + path);
+  return ok || fail(error, "cannot fsync " + path);
 }
 
 bool publish(const std::string& temporary, const std::string& path, std::string* error) {
   if (!sync_path(temporary, error)) return false;
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) return fail(error, "rename to " + path);
+  if (std::rename(temporary.c_str(), path.c_str()) != 0)
+    return fail(error, "cannot rename " + temporary + " to " + path);
   // The rename itself is durable only once the directory is.
   return sync_path(parent_of(path), error);
 }
 
 bool write_file_atomically(const std::string& path, std::string_view content, std::string* error) {
-  const std::string temporary = temporary_path(path);
-  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return fail(error, temporary);
+  std::string temporary = temporary_path(path) + "-XXXXXX";
+  const int fd = ::mkostemp(temporary.data(), O_CLOEXEC);
+  if (fd < 0) return fail(error, "cannot create a file beside " + path);
   std::size_t done = 0;
   while (done < content.size()) {
     const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
-      const int saved = errno;
-      ::close(fd);
-      ::unlink(temporary.c_str());
-      errno = saved;
-      return fail(error, "write " + temporary);
+      if (n == 0) errno = EIO;
+      return abandon(fd, temporary, error, "cannot write " + path);
     }
     done += static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0) {
-    const int saved = errno;
-    ::close(fd);
-    ::unlink(temporary.c_str());
-    errno = saved;
-    return fail(error, "fsync " + temporary);
-  }
-  ::close(fd);
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    const int saved = errno;
-    ::unlink(temporary.c_str());
-    errno = saved;
-    return fail(error, "rename to " + path);
-  }
+  // mkostemp makes the file 0600; these files are for other readers too.
+  if (::fchmod(fd, 0644) != 0) return abandon(fd, temporary, error, "cannot chmod " + temporary);
+  if (::fsync(fd) != 0) return abandon(fd, temporary, error, "cannot fsync " + temporary);
+  if (::close(fd) != 0) return abandon(-1, temporary, error, "cannot write " + path);
+  if (std::rename(temporary.c_str(), path.c_str()) != 0)
+    return abandon(-1, temporary, error, "cannot rename " + temporary + " to " + path);
   return sync_path(parent_of(path), error);
 }
 
-}  // namespace meshcast::client
+}  // namespace meshcast::common

@@ -1,11 +1,12 @@
 // Files that readers never see half-written: write to a temporary name in the same
-// directory, fsync it, rename it into place, fsync the directory.
+// directory, fsync it, rename it into place, fsync the directory. Snapshots, status and
+// metrics files, and meshcast-prep's stream files are all written this way.
 #pragma once
 
 #include <string>
 #include <string_view>
 
-namespace meshcast::client {
+namespace meshcast::common {
 
 // The temporary name beside `path` that publish() expects: ".<name>.tmp" (hidden).
 std::string temporary_path(const std::string& path);
@@ -16,7 +17,9 @@ bool sync_path(const std::string& path, std::string* error);
 // Makes the finished, closed file at `temporary` durable and renames it to `path`.
 bool publish(const std::string& temporary, const std::string& path, std::string* error);
 
-// `content` into `path`, atomically (temporary file, fsync, rename, directory fsync).
+// `content` into `path` (mode 0644), atomically: a hidden temporary file of a unique name
+// beside it (".<name>.tmp-XXXXXX", so two writers of one path never share one), fsync,
+// rename, directory fsync. On failure `path` is as it was and no temporary file is left.
 bool write_file_atomically(const std::string& path, std::string_view content, std::string* error);
 
-}  // namespace meshcast::client
+}  // namespace meshcast::common
