@@ -55,13 +55,15 @@ class Rebuilder {
   // Loop⁴ stream: 78k insertions/s packet by packet, 98k with batches of 3,008 vertices, 103k
   // with 6,016; the meshes differ by an RMS of 4e-6 % of the diagonal. But the coarse-to-fine
   // order within a batch is lost, and a batch large beside the mesh it goes into rebuilds
-  // worse: its first 100k vertices in batches of 12,032 onto the 11k-vertex base give a
+  // worse: the first 100k vertices in batches of 12,032 onto the 11k-vertex base give a
   // Hausdorff distance of 5.4% instead of 0.63% (8,272: unchanged), and a small model in one
-  // batch (elephant) an RMS 15% higher. So a batch holds at most 1/8 of the mesh's vertices
-  // and 1/512 of the stream's (and at least one packet: packets are never cut).
+  // batch (elephant) an RMS 15% higher. Batches of at most 1/8 of the mesh left 37 of the
+  // 1.65M points rejected (packet by packet: 1), 1/16 left 5, at the same speed. So a batch
+  // holds at most 1/16 of the mesh's vertices and 1/512 of the stream's, and at least one
+  // packet (packets are never cut).
   static constexpr std::size_t kMaxBatchVertices = 4096;
   static constexpr std::size_t kStreamShare = 512;
-  static constexpr std::size_t kMeshShare = 8;
+  static constexpr std::size_t kMeshShare = 16;
   static std::size_t batch_vertices(std::size_t stream_vertices, std::size_t mesh_vertices);
 
   bool has_mesh() const { return engine_ != nullptr; }

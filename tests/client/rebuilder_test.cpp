@@ -72,15 +72,15 @@ TEST(RebuilderTest, OnBaseGetsTheBareBaseMeshBeforeTheEngineIsSetUp) {
   EXPECT_EQ(rebuilder.mesh().n_faces(), 4u);
 }
 
-TEST(RebuilderTest, ABatchIsAtMostAnEighthOfTheMeshAndA512thOfTheStream) {
-  EXPECT_EQ(Rebuilder::batch_vertices(1646031, 11059), 11059u / 8);  // fandisk Loop⁴ at its base
+TEST(RebuilderTest, ABatchIsAtMostA16thOfTheMeshAndA512thOfTheStream) {
+  EXPECT_EQ(Rebuilder::batch_vertices(1646031, 11059), 11059u / 16);  // fandisk Loop⁴ at its base
   EXPECT_EQ(Rebuilder::batch_vertices(1646031, 1000000), 1646031u / 512);
   EXPECT_EQ(Rebuilder::batch_vertices(8000000, 8000000), Rebuilder::kMaxBatchVertices);
   EXPECT_EQ(Rebuilder::batch_vertices(2800, 100000), 5u);  // a small model: packet by packet
   EXPECT_EQ(Rebuilder::batch_vertices(1u << 28, 4), 0u);    // a forged count changes nothing
 }
 
-// A flat 41 × 41 grid in the box's middle plane: 1681 vertices, so batches of up to 210.
+// A flat 41 × 41 grid in the box's middle plane: 1681 vertices, so batches of up to 105.
 proto::BaseMesh flat_grid() {
   constexpr int n = 41;
   proto::BaseMesh b;
@@ -109,7 +109,7 @@ proto::VertexPacket packet_of(std::uint32_t seed) {
 
 TEST(RebuilderTest, VertexPacketsGoInByBatchesAndFlushLeavesNothingWaiting) {
   Rebuilder rebuilder;
-  auto announce = announce_of(512 * 100);  // batches of min(100, 1681 / 8) = 100 vertices
+  auto announce = announce_of(512 * 100);  // batches of min(100, 1681 / 16) = 100 vertices
   announce.base_vertices = 41 * 41;
   Event base;
   base.verdict = Verdict::accepted;
