@@ -21,7 +21,6 @@
 #include "bench/support/lean_kernel.hpp"
 #include "bench/support/loop_subdivided.hpp"
 #include "client/rebuild_engine.hpp"
-#include "client/rebuilder.hpp"
 #include "common/base_mesh.hpp"
 #include "common/mesh_io.hpp"
 #include "common/surface_distance.hpp"
@@ -68,18 +67,11 @@ Received receive(const proto::Stream& s, double loss, unsigned seed) {
   return r;
 }
 
-// In batches as the client's Rebuilder cuts them (whole packets, at least batch_vertices()
-// of them), or packet by packet (the engine before batching, the baseline beside it).
-void feed(client::RebuildEngine& engine, const proto::Stream& s, const Received& r, bool per_packet = false) {
+// Packet by packet, as the client would.
+void feed(client::RebuildEngine& engine, const proto::Stream& s, const Received& r) {
   const std::size_t per = proto::vertices_per_packet(1200, s.quant_bits);
-  std::size_t i = 0;
-  while (i < r.points.size()) {
-    const std::size_t want =
-        per_packet ? 0 : client::Rebuilder::batch_vertices(s.vertices.size(), engine.mesh().n_vertices());
-    const std::size_t n = std::min(std::max<std::size_t>(1, (want + per - 1) / per) * per, r.points.size() - i);
-    engine.insert_batch(std::span(r.points).subspan(i, n));
-    i += n;
-  }
+  for (std::size_t i = 0; i < r.points.size(); i += per)
+    engine.insert_batch(std::span(r.points).subspan(i, std::min(per, r.points.size() - i)));
 }
 
 struct EngineRun {
@@ -88,14 +80,14 @@ struct EngineRun {
   Mesh mesh;
 };
 
-EngineRun run_engine(const proto::Stream& s, const Received& r, bool per_packet = false) {
+EngineRun run_engine(const proto::Stream& s, const Received& r) {
   const proto::Quantizer q(s.box, s.quant_bits);
   Mesh base = geometry::to_mesh(s.base, q);
   const std::size_t before = heap_in_use();
   EngineRun run;
   const double t0 = cpu_seconds();
   client::RebuildEngine engine(std::move(base), s.box, s.flip, s.base.positions.size() + s.vertices.size());
-  feed(engine, s, r, per_packet);
+  feed(engine, s, r);
   run.seconds = cpu_seconds() - t0;
   run.inserted = engine.stats().inserted;
   const double nv = static_cast<double>(engine.mesh().n_vertices());
@@ -215,8 +207,8 @@ int main(int argc, char** argv) {
   if (big)
     cases.push_back({"fandisk-loop4", bench::loop_subdivided(geometry::read_mesh(data + "/fandisk.off").mesh, 4)});
 
-  std::printf("%-14s %5s %9s %11s %11s %11s %11s %11s %11s %9s %9s %11s %9s %9s %10s %10s\n", "model", "loss",
-              "points", "engine/s", "packet/s", "kernel/s", "lean/s", "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s",
+  std::printf("%-14s %5s %9s %11s %11s %11s %11s %11s %9s %9s %11s %9s %9s %10s %10s\n", "model", "loss", "points",
+              "engine/s", "kernel/s", "lean/s", "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s",
               "H engine", "H peer", "RMS eng", "RMS peer");
   for (auto& c : cases) {
     server::DecomposeOptions options;
@@ -236,8 +228,7 @@ int main(int argc, char** argv) {
         mark = now;
       };
       const EngineRun engine = run_engine(s, r);
-      const EngineRun by_packet = run_engine(s, r, true);
-      phase("engine, in batches and packet by packet");
+      phase("engine");
       const double floor_random = floor_rate(s, r, true), floor_seq = floor_rate(s, r, false);
       const KernelRates kernel = kernel_rates(s, r, engine.mesh);
       phase("floors and kernel replay");
@@ -256,10 +247,8 @@ int main(int argc, char** argv) {
       phase("engine's surface distance");
       const double n = static_cast<double>(r.points.size());
       std::printf(
-          "%-14s %4.0f%% %9zu %11.0f %11.0f %11.0f %11.0f %11.0f %11.0f %9.0f %9.0f %11.0f %8.3f%% %8.3f%% %9.5f%% "
-          "%9.5f%%\n",
-          c.name.c_str(), 100 * loss, r.points.size(), engine.inserted / engine.seconds,
-          by_packet.inserted / by_packet.seconds, kernel.openmesh, kernel.lean,
+          "%-14s %4.0f%% %9zu %11.0f %11.0f %11.0f %11.0f %11.0f %9.0f %9.0f %11.0f %8.3f%% %8.3f%% %9.5f%% %9.5f%%\n",
+          c.name.c_str(), 100 * loss, r.points.size(), engine.inserted / engine.seconds, kernel.openmesh, kernel.lean,
           floor_random, floor_seq, engine.bytes_per_vertex, engine.reported_bytes_per_vertex,
           with_peer ? n / peer.seconds : 0.0, 100 * de.hausdorff, 100 * dp.hausdorff, 100 * de.rms, 100 * dp.rms);
       std::fflush(stdout);
@@ -268,7 +257,6 @@ int main(int argc, char** argv) {
   std::printf(
       "\ntargets: engine >= 1,000,000 insertions/s on the 1M stream; <= 300 B/vertex (engine heap / final vertices);\n"
       "         engine/s >= 10x peer/s; at 50%% loss, H and RMS of the engine <= the peer's on the same points.\n"
-      "engine: packets inserted in batches as the client's Rebuilder cuts them; packet: one packet at a time.\n"
       "floor: bare OpenMesh 1-to-3 splits of the base mesh (random / sequential face), no location, no flips.\n"
       "kernel: the engine's own splits and flips replayed on bare OpenMesh (no location, criterion or grid);\n"
       "lean: the same on a minimal array kernel with the same data (bench/support/lean_kernel.hpp).\n");

@@ -162,12 +162,7 @@ class Worker {
     while (!signals_.stop.load()) {
       // Apply what is queued, checking the clock and flags between items.
       const auto until = Clock::now() + std::chrono::milliseconds(50);
-      while (true) {
-        auto work = next_piece();
-        if (!work) {
-          rebuilder_.flush();  // the queue ran dry: no vertex waits for a fuller batch
-          break;
-        }
+      while (auto work = next_piece()) {
         apply(std::move(*work));
         if (done() || signals_.stop.load() || Clock::now() >= until) break;
       }
@@ -275,16 +270,13 @@ class Worker {
                                                                                   : SessionState::base));
   }
 
-  // Vertices waiting for a batch count as received: they go in first.
-  bool changed_since_snapshot() {
-    rebuilder_.flush();
+  bool changed_since_snapshot() const {
     if (!rebuilder_.has_mesh()) return false;
     return !snapshot_of_ || snapshot_of_->first != session_serial_ ||
            snapshot_of_->second != rebuilder_.vertices_applied();
   }
 
   void snapshot(const char* why) {
-    rebuilder_.flush();
     if (rebuilder_.has_mesh()) snapshot(why, rebuilder_.mesh());
   }
   void snapshot(const char* why, const geometry::Mesh& mesh) {

@@ -134,7 +134,6 @@ int run(const Options& o) {
     if (applied.complete) sent_to_complete = sent;
   }
 
-  rebuilder.flush();  // what arrived after the last full batch
   const auto* engine = rebuilder.engine();
   const auto inserted = engine ? engine->stats().inserted : 0;
   const double seconds = rebuilder.insert_seconds();

@@ -91,8 +91,7 @@ class RebuildEngine {
                 std::size_t expected_vertices, std::optional<RegionOfInterest> roi = std::nullopt);
 
   InsertResult insert(const geometry::Point& p, bool feature);
-  // A batch of points (whole VERTICES packets; see Rebuilder::batch_vertices), inserted in
-  // spatial (Morton) order for locality.
+  // One VERTICES packet: the points are inserted in spatial (Morton) order for locality.
   void insert_batch(std::span<const StreamPoint> points);
 
   const geometry::Mesh& mesh() const { return mesh_; }

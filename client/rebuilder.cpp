@@ -17,22 +17,6 @@ void Rebuilder::reset() {
   complete_ = false;
   insert_time_ = {};
   rejected_base_faces_ = 0;
-  pending_.clear();
-}
-
-std::size_t Rebuilder::batch_vertices(std::size_t stream_vertices, std::size_t mesh_vertices) {
-  return std::min({kMaxBatchVertices, stream_vertices / kStreamShare, mesh_vertices / kMeshShare});
-}
-
-std::size_t Rebuilder::insert_pending() {
-  if (!engine_ || pending_.empty()) return 0;
-  const auto start = std::chrono::steady_clock::now();
-  engine_->insert_batch(pending_);
-  insert_time_ += std::chrono::steady_clock::now() - start;
-  const std::size_t n = pending_.size();
-  pending_.clear();
-  vertices_applied_ += n;
-  return n;
 }
 
 Applied Rebuilder::apply(Event&& event, const proto::Announce* announce,
@@ -49,22 +33,22 @@ Applied Rebuilder::apply(Event&& event, const proto::Announce* announce,
     const std::size_t expected =
         std::min(max_vertices_, std::size_t{announce->base_vertices} + announce->stream_vertices);
     engine_ = std::make_unique<RebuildEngine>(std::move(base), announce->box, announce->flip, expected, roi_);
-    stream_vertices_ = announce->stream_vertices;
     applied.base_ready = true;
   }
   if (engine_) {
     for (const auto& packet : event.vertices) {
+      points_.clear();
       for (const auto& v : packet.vertices) {
         const auto p = quantizer_->dequantize(v.position);
-        pending_.push_back({geometry::Point(p[0], p[1], p[2]), v.feature});
+        points_.push_back({geometry::Point(p[0], p[1], p[2]), v.feature});
       }
-      if (pending_.size() >= batch_vertices(stream_vertices_, engine_->mesh().n_vertices()))
-        applied.vertices += insert_pending();
+      const auto start = std::chrono::steady_clock::now();
+      engine_->insert_batch(points_);
+      insert_time_ += std::chrono::steady_clock::now() - start;
+      applied.vertices += points_.size();
     }
-    if (event.complete) {
-      applied.vertices += insert_pending();
-      complete_ = applied.complete = true;
-    }
+    vertices_applied_ += applied.vertices;
+    if (event.complete) complete_ = applied.complete = true;
   }
   return applied;
 }

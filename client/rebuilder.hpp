@@ -41,36 +41,14 @@ class Rebuilder {
   // `on_base` gets the bare base mesh as soon as it is decoded: before the engine is set up
   // (0.12 s for 1.66M expected vertices, mostly the voxel grid), so a first snapshot need
   // not wait for that, and before any vertex goes in.
-  // Vertex packets wait until a batch of batch_vertices() is full (or the model is
-  // complete) and then go into the engine together.
   Applied apply(Event&& event, const proto::Announce* announce,
                 const std::function<void(const geometry::Mesh& base)>& on_base = {});
-  // Inserts the waiting vertices now; returns how many. The shells call it before they
-  // write a snapshot or end, and whenever the queue runs dry, so nothing waits long.
-  std::size_t flush() { return insert_pending(); }
-
-  // The engine sorts each batch in spatial (Morton) order, so consecutive insertions land
-  // close together in the mesh and grid arrays; a batch of many packets (a packet holds 188
-  // vertices, spread over the whole model) keeps them closer. On the 1.65M-vertex fandisk
-  // Loop⁴ stream: 78k insertions/s packet by packet, 98k with batches of 3,008 vertices, 103k
-  // with 6,016; the meshes differ by an RMS of 4e-6 % of the diagonal. But the coarse-to-fine
-  // order within a batch is lost, and a batch large beside the mesh it goes into rebuilds
-  // worse: the first 100k vertices in batches of 12,032 onto the 11k-vertex base give a
-  // Hausdorff distance of 5.4% instead of 0.63% (8,272: unchanged), and a small model in one
-  // batch (elephant) an RMS 15% higher. Batches of at most 1/8 of the mesh left 37 of the
-  // 1.65M points rejected (packet by packet: 1), 1/16 left 5, at the same speed. So a batch
-  // holds at most 1/16 of the mesh's vertices and 1/512 of the stream's, and at least one
-  // packet (packets are never cut).
-  static constexpr std::size_t kMaxBatchVertices = 4096;
-  static constexpr std::size_t kStreamShare = 512;
-  static constexpr std::size_t kMeshShare = 16;
-  static std::size_t batch_vertices(std::size_t stream_vertices, std::size_t mesh_vertices);
 
   bool has_mesh() const { return engine_ != nullptr; }
   const geometry::Mesh& mesh() const { return engine_->mesh(); }
   const RebuildEngine* engine() const { return engine_.get(); }
   const std::string& model_name() const { return model_name_; }
-  std::uint64_t vertices_applied() const { return vertices_applied_; }  // inserted, this session
+  std::uint64_t vertices_applied() const { return vertices_applied_; }  // of this session
   bool complete() const { return complete_; }
   // Time spent in the engine's insert_batch (this session), the figure meshcast-sim reports.
   double insert_seconds() const { return std::chrono::duration<double>(insert_time_).count(); }
@@ -78,7 +56,6 @@ class Rebuilder {
 
  private:
   void reset();
-  std::size_t insert_pending();
 
   std::optional<RegionOfInterest> roi_;
   std::size_t max_vertices_;
@@ -89,8 +66,7 @@ class Rebuilder {
   bool complete_ = false;
   std::chrono::steady_clock::duration insert_time_{};
   std::size_t rejected_base_faces_ = 0;
-  std::size_t stream_vertices_ = 0;   // announced
-  std::vector<StreamPoint> pending_;  // dequantized, waiting for the next batch
+  std::vector<StreamPoint> points_;  // reused per packet
 };
 
 }  // namespace meshcast::client
