@@ -1,12 +1,15 @@
-// A fresh directory per test, removed afterwards, with a helper to write files into it.
+// A fresh directory per test, removed afterwards, with helpers to write, list and read its files.
 #pragma once
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
+#include <vector>
 
 namespace meshcast::testing {
 
@@ -25,6 +28,19 @@ class TempDirTest : public ::testing::Test {
     const auto path = (dir_ / name).string();
     std::ofstream(path, std::ios::binary) << text;
     return path;
+  }
+
+  // The directory's entries by name, sorted.
+  std::vector<std::string> names() const {
+    std::vector<std::string> out;
+    for (const auto& entry : std::filesystem::directory_iterator(dir_)) out.push_back(entry.path().filename().string());
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+  static std::string slurp(const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   }
 
   std::filesystem::path dir_;

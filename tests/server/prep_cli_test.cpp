@@ -29,10 +29,6 @@ struct ToolRun {
 
 class PrepCli : public meshcast::testing::TempDirTest {
  protected:
-  static std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  }
   ToolRun prep(const std::string& args) {
     const auto out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
     const std::string command = std::string(MESHCAST_BIN_DIR) + "/meshcast-prep " + args + " >" + out.string() +
