@@ -2,7 +2,8 @@
 // models and a >= 1M-vertex stream (Loop-subdivided fandisk), beside the floor (bare OpenMesh
 // 1-to-3 splits), the kernel (the engine's own splits and flips replayed on bare OpenMesh, and on
 // a lean array kernel with the same data) and the unhinted peer (CGAL Advancing Front Surface
-// Reconstruction) on the same received points, at 0% and 50% loss. Prints one table with the targets.
+// Reconstruction) on the same received points, at 0% and 50% loss. Prints one table with the targets,
+// then the 1M stream's lossless quality when it comes in packets of other sizes.
 // On a shared, loaded machine single runs vary by 1.5× or more: compare engine/s against the
 // floor columns of the same run, and interleave before/after binaries (2026-12-13, load ~11:
 // bunny00 0% engine/floor-seq was 1.25–1.54% before the grid pruning and 1.59–1.60% after).
@@ -14,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -67,29 +69,34 @@ Received receive(const proto::Stream& s, double loss, unsigned seed) {
   return r;
 }
 
-// Packet by packet, as the client would.
-void feed(client::RebuildEngine& engine, const proto::Stream& s, const Received& r) {
-  const std::size_t per = proto::vertices_per_packet(1200, s.quant_bits);
+// The packet a 1200-byte datagram holds, as the server sends it.
+std::size_t packet_vertices(const proto::Stream& s) { return proto::vertices_per_packet(1200, s.quant_bits); }
+
+// Packet by packet (of `per` vertices; 0: the server's), as the client would.
+void feed(client::RebuildEngine& engine, const proto::Stream& s, const Received& r, std::size_t per = 0) {
+  if (per == 0) per = packet_vertices(s);
   for (std::size_t i = 0; i < r.points.size(); i += per)
     engine.insert_batch(std::span(r.points).subspan(i, std::min(per, r.points.size() - i)));
 }
 
 struct EngineRun {
   double seconds = 0, bytes_per_vertex = 0, reported_bytes_per_vertex = 0;
-  std::size_t inserted = 0;
+  std::size_t inserted = 0, rejected = 0, unfolded = 0;
   Mesh mesh;
 };
 
-EngineRun run_engine(const proto::Stream& s, const Received& r) {
+EngineRun run_engine(const proto::Stream& s, const Received& r, std::size_t per = 0) {
   const proto::Quantizer q(s.box, s.quant_bits);
   Mesh base = geometry::to_mesh(s.base, q);
   const std::size_t before = heap_in_use();
   EngineRun run;
   const double t0 = cpu_seconds();
   client::RebuildEngine engine(std::move(base), s.box, s.flip, s.base.positions.size() + s.vertices.size());
-  feed(engine, s, r);
+  feed(engine, s, r, per);
   run.seconds = cpu_seconds() - t0;
   run.inserted = engine.stats().inserted;
+  run.rejected = engine.stats().rejected;
+  run.unfolded = engine.stats().unfolded;
   const double nv = static_cast<double>(engine.mesh().n_vertices());
   // The engine's heap at the end of the stream (it only grows): its mesh, grid and queues.
   run.bytes_per_vertex = static_cast<double>(heap_in_use() - before) / nv;
@@ -189,6 +196,25 @@ PeerRun run_peer(const proto::Stream& s, const Received& r) {
   return run;
 }
 
+// The lossless rebuild of the same stream cut into packets of other sizes. The engine's result
+// depends on its insertion order: on fandisk Loop⁴ (no feature edges, as subdivision rounds
+// every crease) packets of 125, 150 or 175 vertices left a fan of slivers 0.18 long at one base
+// vertex (valence 142 at the end) that neither the flips nor the fold repair undo, Hausdorff
+// 5.3%, where 120, 155, 170 and the server's 188 gave 0.0044% (2026-12-20). Printed so that work
+// on that defect sees it; not a target.
+void print_packet_sizes(const proto::Stream& s, const Mesh& reference, const std::string& name) {
+  const Received r = receive(s, 0, 17);
+  std::printf("\nlossless %s by packet size (the server's: %zu vertices):\n%-14s %7s %9s %10s %9s %9s\n", name.c_str(),
+              packet_vertices(s), "model", "packet", "H engine", "RMS eng", "rejected", "unfolded");
+  for (std::size_t per : {packet_vertices(s), std::size_t{125}, std::size_t{150}, std::size_t{175}}) {
+    const EngineRun run = run_engine(s, r, per);
+    const auto d = geometry::surface_distance(run.mesh, reference);
+    std::printf("%-14s %7zu %8.3f%% %9.5f%% %9zu %9zu\n", name.c_str(), per, 100 * d.hausdorff, 100 * d.rms,
+                run.rejected, run.unfolded);
+    std::fflush(stdout);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -210,6 +236,7 @@ int main(int argc, char** argv) {
   std::printf("%-14s %5s %9s %11s %11s %11s %11s %11s %9s %9s %11s %9s %9s %10s %10s\n", "model", "loss", "points",
               "engine/s", "kernel/s", "lean/s", "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s",
               "H engine", "H peer", "RMS eng", "RMS peer");
+  std::optional<proto::Stream> big_stream;  // the 1M stream, for the packet-size table
   for (auto& c : cases) {
     server::DecomposeOptions options;
     options.model_name = c.name;
@@ -218,6 +245,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %zu vertices, base %zu, stream %zu, decomposed in %.1f s\n", c.name.c_str(),
                  c.mesh.n_vertices(), dec.summary.base_vertices, dec.summary.stream_vertices, cpu_seconds() - t0);
     const auto& s = dec.stream;
+    if (c.mesh.n_vertices() >= 200000) big_stream = s;
     for (double loss : {0.0, 0.5}) {
       const Received r = receive(s, loss, 17);
       double mark = cpu_seconds();
@@ -260,5 +288,6 @@ int main(int argc, char** argv) {
       "floor: bare OpenMesh 1-to-3 splits of the base mesh (random / sequential face), no location, no flips.\n"
       "kernel: the engine's own splits and flips replayed on bare OpenMesh (no location, criterion or grid);\n"
       "lean: the same on a minimal array kernel with the same data (bench/support/lean_kernel.hpp).\n");
+  if (big_stream) print_packet_sizes(*big_stream, cases.back().mesh, cases.back().name);
   return 0;
 }
