@@ -49,13 +49,19 @@ std::size_t heap_in_use() {
   return m.uordblks + m.hblkhd;
 }
 
+// Models from this many vertices on are the 1M stream, not the real test models.
+constexpr std::size_t kBigVertices = 200000;
+
 struct Received {
   std::vector<client::StreamPoint> points;  // stream vertices that arrived, in arrival order
 };
 
+// The vertices a 1200-byte datagram holds, as the server sends them.
+std::size_t packet_vertices(const proto::Stream& s) { return proto::vertices_per_packet(1200, s.quant_bits); }
+
 Received receive(const proto::Stream& s, double loss, unsigned seed) {
   const proto::Quantizer q(s.box, s.quant_bits);
-  const std::size_t per = proto::vertices_per_packet(1200, s.quant_bits);
+  const std::size_t per = packet_vertices(s);
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   Received r;
@@ -68,9 +74,6 @@ Received receive(const proto::Stream& s, double loss, unsigned seed) {
   }
   return r;
 }
-
-// The packet a 1200-byte datagram holds, as the server sends it.
-std::size_t packet_vertices(const proto::Stream& s) { return proto::vertices_per_packet(1200, s.quant_bits); }
 
 // Packet by packet (of `per` vertices; 0: the server's), as the client would.
 void feed(client::RebuildEngine& engine, const proto::Stream& s, const Received& r, std::size_t per = 0) {
@@ -245,7 +248,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %zu vertices, base %zu, stream %zu, decomposed in %.1f s\n", c.name.c_str(),
                  c.mesh.n_vertices(), dec.summary.base_vertices, dec.summary.stream_vertices, cpu_seconds() - t0);
     const auto& s = dec.stream;
-    if (c.mesh.n_vertices() >= 200000) big_stream = s;
+    if (c.mesh.n_vertices() >= kBigVertices) big_stream = s;
     for (double loss : {0.0, 0.5}) {
       const Received r = receive(s, loss, 17);
       double mark = cpu_seconds();
@@ -262,7 +265,7 @@ int main(int argc, char** argv) {
       phase("floors and kernel replay");
       // The peer runs on every model, the 1M stream too (issue 4 asks for it at 0% and 50%);
       // MESHCAST_BENCH_NO_PEER_BIG skips it there for a quick engine-only run.
-      const bool with_peer = c.mesh.n_vertices() < 200000 || !std::getenv("MESHCAST_BENCH_NO_PEER_BIG");
+      const bool with_peer = c.mesh.n_vertices() < kBigVertices || !std::getenv("MESHCAST_BENCH_NO_PEER_BIG");
       PeerRun peer;
       geometry::SurfaceDistance dp{};
       if (with_peer) {
