@@ -201,10 +201,10 @@ PeerRun run_peer(const proto::Stream& s, const Received& r) {
 
 // The lossless rebuild of the same stream cut into packets of other sizes. The engine's result
 // depends on its insertion order: on fandisk Loop⁴ (no feature edges, as subdivision rounds
-// every crease) packets of 125, 150 or 175 vertices left a fan of slivers 0.18 long at one base
-// vertex (valence 142 at the end) that neither the flips nor the fold repair undo, Hausdorff
-// 5.3%, where 120, 155, 170 and the server's 188 gave 0.0044% (2026-12-20). Printed so that work
-// on that defect sees it; not a target.
+// every crease), with the normal-variation threshold at 90°, packets of 125, 150 or 175 vertices
+// left a fan of slivers 0.18 long at one base vertex (valence 142 at the end) that neither the
+// flips nor the fold repair undo, Hausdorff 5.3%, where 120, 155, 170 and the server's 188 gave
+// 0.0044% (2026-12-20; at 120° all give 0.0044%). Printed so that a return of it shows; not a target.
 void print_packet_sizes(const proto::Stream& s, const Mesh& reference, const std::string& name) {
   const Received r = receive(s, 0, 17);
   std::printf("\nlossless %s by packet size (the server's: %zu vertices):\n%-14s %7s %9s %10s %9s %9s\n", name.c_str(),

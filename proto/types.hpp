@@ -42,9 +42,16 @@ struct FlipParams {
   // variation (common/flip_criterion.cpp says why), and no sliver flip may deepen a crease.
   float crease_deg = 25.0f;
   // Flip at once if the normal variation (sum of creases to the 4 outer triangles, degrees)
-  // exceeds this: removes ripples. 90° beat 60° (60° fights the crease rule on curved parts:
-  // elephant RMS +15%) and 120° (ripples stay: elephant Hausdorff 1.5%).
-  float normal_variation_deg = 90.0f;
+  // exceeds this: removes ripples. 60° fights the crease rule on curved parts (elephant RMS
+  // +15% against 90°). At 90°, fandisk Loop³ and Loop⁴ (creases rounded by subdivision) broke
+  // in some insertion orders: packets of 150 or 175 vertices left a fan of slivers across a
+  // rounded edge (Hausdorff 3.7% and 5.3%; 100° and 110° as well, by the points they reject).
+  // At 120°, Loop⁴ in packets of 125, 150, 175 and 188 gives 0.004%, Loop³ rejects at most 1
+  // point at each of ten sizes from 120 to 230 (the broken runs reject 17-25), and lossless
+  // fandisk, bunny00 and elephant give Hausdorff 0.027% / 0.028% / 0.94% and RMS 0.00041% /
+  // 0.00030% / 0.023% (at 90°: 0.031 / 0.030 / 0.58%, 0.00047 / 0.00035 / 0.021%). Elephant's
+  // Hausdorff is the price.
+  float normal_variation_deg = 120.0f;
   // Min-angle flips only where the crease is below this both before and after the flip, so
   // they never cross a crease (the prototype's main error). With the crease rule above
   // deciding every configuration past 25°, a stricter gate (10°) only left skinny triangles

@@ -243,6 +243,7 @@ TEST(RebuildEngineQuality, HalfLossIsWithinTwiceTheLosslessCutElephant) { half_l
 // 3.03), so a rebuild that nears that oracle on both moves away from the 2× bound.
 // Measured 2026-12-18: sparing the stream's first 5% from the loss (as a broadcast that sent
 // its coarse vertices more often would) gives 1.94 at seed 42 (seeds 1, 2: 1.83, 1.89).
+// With the normal-variation threshold at 120° (2026-12-20): 0.01712% against 2 × 0.00794% (2.16).
 TEST(RebuildEngineQuality, DISABLED_HalfLossIsWithinTwiceTheLosslessCutBunny00) {
   half_loss_within_twice_the_cut("bunny00", 100000);
 }
@@ -262,6 +263,7 @@ TEST(RebuildEngineQuality, DISABLED_HalfLossIsWithinTwiceTheLosslessCutBunny00) 
 // pushing the 2-ring after insertion, gating feature splits by distance: no effect.
 // Measured 2026-12-14, after the crease veto on sliver flips and the roughness rule on crease flips:
 // fandisk 0.0147% against 2 × 0.00616% (ratio 2.4; the veto alone 2.7; seeds 1-6: 2.5-9.4).
+// With the normal-variation threshold at 120° (2026-12-20): 0.01494% against 2 × 0.00671% (2.23).
 // The cut is prep's own order, so it gets the points that matter first: the original mesh
 // decimated (quadric, locked to the received set) reaches 0.0153% on the lossy set and 0.0022%
 // on the cut (ratio 6.8), so even that oracle misses the 2× bound here.
