@@ -66,7 +66,11 @@ meshcast::proto::Stream large_stream(const std::string& data, const fs::path& ca
   if (fs::exists(cache)) {
     std::ifstream in(cache, std::ios::binary);
     const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (auto s = meshcast::proto::decode_stream_file(bytes)) return std::move(s).value();
+    // A cache made under other flip parameters (they shape the decomposition and the
+    // client's flips) would measure the old engine: make it anew.
+    auto s = meshcast::proto::decode_stream_file(bytes);
+    if (s && s->flip == meshcast::server::DecomposeOptions{}.flip) return std::move(s).value();
+    std::printf("cached %s %s: preparing it again\n", cache.c_str(), s ? "has other flip parameters" : "is unreadable");
   }
   auto loaded = meshcast::geometry::read_mesh(data + "/armadillo.off");
   if (!loaded.ok()) {
