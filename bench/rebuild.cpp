@@ -239,7 +239,9 @@ int main(int argc, char** argv) {
   std::printf("%-14s %5s %9s %11s %11s %11s %11s %11s %9s %9s %11s %9s %9s %10s %10s\n", "model", "loss", "points",
               "engine/s", "kernel/s", "lean/s", "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s",
               "H engine", "H peer", "RMS eng", "RMS peer");
-  std::optional<proto::Stream> big_stream;  // the 1M stream, for the packet-size table
+  // The 1M stream and its model, for the packet-size table.
+  std::optional<proto::Stream> big_stream;
+  const Case* big_case = nullptr;
   for (auto& c : cases) {
     server::DecomposeOptions options;
     options.model_name = c.name;
@@ -248,7 +250,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %zu vertices, base %zu, stream %zu, decomposed in %.1f s\n", c.name.c_str(),
                  c.mesh.n_vertices(), dec.summary.base_vertices, dec.summary.stream_vertices, cpu_seconds() - t0);
     const auto& s = dec.stream;
-    if (c.mesh.n_vertices() >= kBigVertices) big_stream = s;
+    if (c.mesh.n_vertices() >= kBigVertices) {
+      big_stream = s;
+      big_case = &c;
+    }
     for (double loss : {0.0, 0.5}) {
       const Received r = receive(s, loss, 17);
       double mark = cpu_seconds();
@@ -291,6 +296,6 @@ int main(int argc, char** argv) {
       "floor: bare OpenMesh 1-to-3 splits of the base mesh (random / sequential face), no location, no flips.\n"
       "kernel: the engine's own splits and flips replayed on bare OpenMesh (no location, criterion or grid);\n"
       "lean: the same on a minimal array kernel with the same data (bench/support/lean_kernel.hpp).\n");
-  if (big_stream) print_packet_sizes(*big_stream, cases.back().mesh, cases.back().name);
+  if (big_stream) print_packet_sizes(*big_stream, big_case->mesh, big_case->name);
   return 0;
 }
