@@ -4,6 +4,8 @@
 #include <ctime>
 #include <sstream>
 
+#include <spdlog/spdlog.h>
+
 #include "common/atomic_file.hpp"
 
 namespace meshcast::client {
@@ -129,7 +131,12 @@ std::string to_prometheus(const StatusReport& r) {
 }
 
 StatusWriter::StatusWriter(std::string status_path, std::string metrics_path)
-    : status_path_(std::move(status_path)), metrics_path_(std::move(metrics_path)) {}
+    : status_path_(std::move(status_path)), metrics_path_(std::move(metrics_path)) {
+  for (const auto* path : {&status_path_, &metrics_path_})
+    if (!path->empty())
+      if (const auto n = common::remove_stale_temporaries(*path))
+        spdlog::info("removed {} stale temporary file(s) beside {} (left by a writer that was killed)", n, *path);
+}
 
 bool StatusWriter::write(const StatusReport& report, std::string* error) {
   bool ok = true;

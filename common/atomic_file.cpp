@@ -59,8 +59,12 @@ bool publish(const std::string& temporary, const std::string& path, std::string*
   return sync_path(parent_of(path), error);
 }
 
+namespace {
+constexpr std::string_view kUniqueSuffix = "-XXXXXX";  // mkostemp's template
+}  // namespace
+
 bool write_file_atomically(const std::string& path, std::string_view content, std::string* error) {
-  std::string temporary = temporary_path(path) + "-XXXXXX";
+  std::string temporary = temporary_path(path).append(kUniqueSuffix);
   const int fd = ::mkostemp(temporary.data(), O_CLOEXEC);
   if (fd < 0) return fail(error, "cannot create a file beside " + path);
   std::size_t done = 0;
@@ -80,6 +84,24 @@ bool write_file_atomically(const std::string& path, std::string_view content, st
   if (std::rename(temporary.c_str(), path.c_str()) != 0)
     return abandon(-1, temporary, error, "cannot rename " + temporary + " to " + path);
   return sync_path(parent_of(path), error);
+}
+
+std::size_t remove_stale_temporaries(const std::string& path, std::chrono::seconds min_age) {
+  namespace fs = std::filesystem;
+  const std::string prefix = fs::path(temporary_path(path)).filename().string() + "-";
+  const auto cutoff = fs::file_time_type::clock::now() - min_age;
+  std::size_t removed = 0;
+  std::error_code ec;
+  // increment(ec), not ++: a directory that changes or fails under the scan ends it, never throws.
+  for (fs::directory_iterator it(parent_of(path), ec), end; !ec && it != end; it.increment(ec)) {
+    const auto& entry = *it;
+    const std::string name = entry.path().filename().string();
+    if (name.size() != prefix.size() + kUniqueSuffix.size() - 1 || !name.starts_with(prefix)) continue;
+    std::error_code entry_ec;
+    if (!entry.is_regular_file(entry_ec) || entry.last_write_time(entry_ec) > cutoff || entry_ec) continue;
+    if (fs::remove(entry.path(), entry_ec)) ++removed;
+  }
+  return removed;
 }
 
 }  // namespace meshcast::common

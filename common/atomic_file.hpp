@@ -3,6 +3,8 @@
 // metrics files, and meshcast-prep's stream files are all written this way.
 #pragma once
 
+#include <chrono>
+#include <cstddef>
 #include <string>
 #include <string_view>
 
@@ -21,5 +23,10 @@ bool publish(const std::string& temporary, const std::string& path, std::string*
 // beside it (".<name>.tmp-XXXXXX", so two writers of one path never share one), fsync,
 // rename, directory fsync. On failure `path` is as it was and no temporary file is left.
 bool write_file_atomically(const std::string& path, std::string_view content, std::string* error);
+
+// Removes write_file_atomically's temporaries beside `path` that were last written more than
+// `min_age` ago: what a writer killed mid-write (SIGKILL, power loss) left, one per kill. A
+// live writer's temporary exists for milliseconds, so the age keeps it safe. Returns how many.
+std::size_t remove_stale_temporaries(const std::string& path, std::chrono::seconds min_age = std::chrono::seconds(60));
 
 }  // namespace meshcast::common

@@ -109,6 +109,8 @@ int prep(int argc, char** argv) {
   std::string error;
   // A path that cannot be written is the user's to fix, like a bad option (exit 2).
   const auto bytes = proto::encode_stream_file(decomposition.stream);
+  if (const auto n = common::remove_stale_temporaries(out_path))
+    spdlog::info("removed {} stale temporary file(s) beside {} (left by a run that was killed)", n, out_path);
   if (!common::write_file_atomically(out_path, {reinterpret_cast<const char*>(bytes.data()), bytes.size()}, &error))
     throw std::invalid_argument(error);
 

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -43,6 +45,25 @@ TEST_F(AtomicFileTest, AFailedWriteLeavesNothingBehind) {
   EXPECT_NE(error.find("taken"), std::string::npos) << error;
   EXPECT_EQ(names(), std::vector<std::string>{"taken"});
   EXPECT_TRUE(fs::is_directory(dir_ / "taken" / "inside"));
+}
+
+// A writer killed between mkostemp and rename leaves its temporary: old ones of the same
+// path go, a fresh one (a live writer's) and other files stay.
+TEST_F(AtomicFileTest, RemovesOnlyStaleTemporariesOfThePath) {
+  const std::string path = (dir_ / "status.json").string();
+  auto make = [&](const std::string& name, std::chrono::hours age) {
+    std::ofstream(dir_ / name) << "x";
+    fs::last_write_time(dir_ / name, fs::file_time_type::clock::now() - age);
+  };
+  make(".status.json.tmp-a1B2c3", std::chrono::hours(2));   // stale: removed
+  make(".status.json.tmp-d4E5f6", std::chrono::hours(0));   // a live writer's: kept
+  make(".status.json.tmp-long-name", std::chrono::hours(2));  // not mkostemp's: kept
+  make(".metrics.prom.tmp-a1B2c3", std::chrono::hours(2));  // another path's: kept
+  make("status.json", std::chrono::hours(2));
+  EXPECT_EQ(remove_stale_temporaries(path), 1u);
+  EXPECT_EQ(names(), (std::vector<std::string>{".metrics.prom.tmp-a1B2c3", ".status.json.tmp-d4E5f6",
+                                               ".status.json.tmp-long-name", "status.json"}));
+  EXPECT_EQ(remove_stale_temporaries((dir_ / "no" / "status.json").string()), 0u);  // no directory: nothing
 }
 
 }  // namespace
