@@ -5,11 +5,15 @@
 
 namespace meshcast::geometry {
 
-GridLevels::GridLevels(const proto::Box& box, const Mesh& mesh) : box_(box), mesh_(mesh) {
+double GridLevels::fine_cell_size(const proto::Box& box, const Mesh& mesh) {
   // The perimeter too, not the area alone: slivers with next to no area would otherwise get
   // voxels so small that each is listed in millions of them (voxel_grid.hpp).
   const auto size = surface_size(mesh);
-  grids_.emplace_back(box, size.area, size.perimeter, kFiner * mesh.n_faces());
+  return VoxelGrid::cell_size_for(box, size.area, size.perimeter, kFiner * mesh.n_faces());
+}
+
+GridLevels::GridLevels(const proto::Box& box, const Mesh& mesh) : box_(box), mesh_(mesh) {
+  grids_.emplace_back(box, fine_cell_size(box, mesh));
   grids_[0].add_all(mesh);
   const auto dims = grids_[0].dims();
   const int widest = std::max({dims[0], dims[1], dims[2]});

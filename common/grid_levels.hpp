@@ -26,6 +26,9 @@ class GridLevels {
 
   // `mesh` must outlive this, unchanged; every query point should lie in `box`.
   GridLevels(const proto::Box& box, const Mesh& mesh);
+  // The fine grid's voxel edge for `mesh` in `box`, the one the constructor uses: known
+  // before any face is listed (a lost perimeter floor shows here, not as a listing that never ends).
+  static double fine_cell_size(const proto::Box& box, const Mesh& mesh);
 
   // Exact nearest face to p; `bound` is an upper bound on its distance (infinity if unknown).
   std::optional<FaceHit> nearest(const Point& p, double bound);

@@ -28,10 +28,12 @@ TEST(GridLevels, SliversTakeThePerimeterFloor) {
   // By area alone (2e-9 in all) the voxel edge would be about 1e-4, and each sliver, 1.7 long,
   // listed in some 10^8 voxels; the perimeter (about 6.9) floors it at P / (4 · 8 · 2 faces).
   const Mesh slivers = meshcast::testing::diagonal_slivers();
-  const GridLevels levels(box(0, 1), slivers);
   const auto size = meshcast::geometry::surface_size(slivers);
   const double floor = size.perimeter / (VoxelGrid::kSideVoxelsPerFace * GridLevels::kFiner * slivers.n_faces());
-  EXPECT_GE(levels.finest().cell_size(), floor * (1 - 1e-12));
+  // Checked before the grid is built: without the floor, building it would not end in any time.
+  ASSERT_GE(GridLevels::fine_cell_size(box(0, 1), slivers), floor * (1 - 1e-12));
+  const GridLevels levels(box(0, 1), slivers);
+  EXPECT_EQ(levels.finest().cell_size(), GridLevels::fine_cell_size(box(0, 1), slivers));
   EXPECT_LT(levels.finest().entries(), 200u);
 }
 
