@@ -1,5 +1,7 @@
 #include "common/mesh_io.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -126,16 +128,23 @@ bool parse_long(std::string_view token, long long* value) {
 }
 
 // OpenMesh's ascii OFF reader accepts truncated files and stale values silently, so the
-// structure is checked here first, one element per line (as every OFF writer does).
-std::string validate_off(const std::string& text, Declared* declared) {
+// structure is checked here first, one element per line (as every OFF writer does). It also
+// fails on comments, which CGAL's OFF writer puts before the header and between the blocks:
+// where the check goes through the whole file, *clean gets it without comments and blank
+// lines, for OpenMesh to read instead (left empty for the variants left to OpenMesh).
+std::string validate_off(const std::string& text, Declared* declared, std::string* clean) {
   Lines in(text);
   std::string_view line;
   std::size_t line_no = 0;
+  std::string kept;
   auto next_line = [&](std::vector<std::string_view>* toks) {
     while (in.next(&line)) {
       ++line_no;
       *toks = tokens(line);
-      if (!toks->empty()) return true;
+      if (toks->empty()) continue;
+      for (std::size_t i = 0; i < toks->size(); ++i) kept.append(i ? " " : "").append((*toks)[i]);
+      kept.push_back('\n');
+      return true;
     }
     return false;
   };
@@ -184,7 +193,21 @@ std::string validate_off(const std::string& text, Declared* declared) {
                std::to_string(idx) + " but the file has " + std::to_string(nv) + " vertices";
     }
   }
+  *clean = std::move(kept);
   return {};
+}
+
+// OpenMesh reads an OFF file's header flags (COFF: colours, ...) only from a file, not from a
+// stream: the cleaned text goes through a temporary file of its own.
+bool read_clean_off(PolyMesh& poly, const std::string& clean, OpenMesh::IO::Options& options) {
+  std::string path = (std::filesystem::temp_directory_path() / "meshcast-read-XXXXXX.off").string();
+  const int fd = ::mkstemps(path.data(), 4);
+  if (fd < 0) return false;
+  const bool written = ::write(fd, clean.data(), clean.size()) == static_cast<ssize_t>(clean.size());
+  ::close(fd);
+  const bool read = written && OpenMesh::IO::read_mesh(poly, path, options);
+  ::unlink(path.c_str());
+  return read;
 }
 
 // PLY declares its element counts in the header.
@@ -226,9 +249,14 @@ bool zero_area(const Point& a, const Point& b, const Point& c) {
   return !(longest > 0) || twice_area <= 1e-12 * longest;
 }
 
-std::string plural(std::size_t n, const char* what) {
-  return std::to_string(n) + " " + what + (n == 1 ? "" : "s");
+// "1 face", "2 faces", "2 vertices".
+std::string plural(std::size_t n, const std::string& what) {
+  if (n == 1) return "1 " + what;
+  return std::to_string(n) + " " + (what == "vertex" ? std::string("vertices") : what + "s");
 }
+
+// The verb after plural(n, ...): "1 face is", "2 faces are".
+const char* is_are(std::size_t n) { return n == 1 ? " is" : " are"; }
 
 }  // namespace
 
@@ -268,8 +296,10 @@ MeshLoad read_mesh(const std::string& path) {
   if (text.empty()) return fail("empty file");
 
   Declared declared;
+  std::string clean_off;  // only for a file with comments, which OpenMesh's reader cannot skip
   if (*format == MeshFormat::off) {
-    if (auto why = validate_off(text, &declared); !why.empty()) return fail(why);
+    if (auto why = validate_off(text, &declared, &clean_off); !why.empty()) return fail(why);
+    if (text.find('#') == std::string::npos) clean_off.clear();
   } else if (*format == MeshFormat::ply) {
     declared = ply_declared(text);
   } else if (*format == MeshFormat::obj) {
@@ -283,17 +313,20 @@ MeshLoad read_mesh(const std::string& path) {
   {
     OmerrCapture capture;
     OpenMesh::IO::Options options;
-    if (!OpenMesh::IO::read_mesh(poly, path, options))
-      return fail("not a readable " + lower(extension(*format)) + " file");
+    const bool read = clean_off.empty() ? OpenMesh::IO::read_mesh(poly, path, options)
+                                        : read_clean_off(poly, clean_off, options);
+    if (!read) return fail("not a readable " + lower(extension(*format)) + " file");
     invalid_index = capture.count("invalid vertex index");
     repeated_index = capture.count("equal vertices");
   }
-  if (invalid_index > 0) return fail(plural(invalid_index, "face") + " reference vertex indices out of range");
+  if (invalid_index > 0)
+    return fail(plural(invalid_index, "face") + (invalid_index == 1 ? " references" : " reference") +
+                " vertex indices out of range");
   std::size_t non_manifold = 0;
   for (auto f : poly.faces())
     if (poly.status(f).fixed_nonmanifold()) ++non_manifold;
   if (non_manifold > 0)
-    return fail(plural(non_manifold, "face") + " are non-manifold (an edge with more than two faces, or "
+    return fail(plural(non_manifold, "face") + is_are(non_manifold) + " non-manifold (an edge with more than two faces, or "
                 "inconsistent orientation); the reader had to drop them");
   if (declared.vertices && poly.n_vertices() < *declared.vertices)
     return fail("declares " + plural(*declared.vertices, "vertex") + " but only " +
@@ -346,7 +379,8 @@ MeshLoad read_mesh(const std::string& path) {
         ++rejected;
   }
   if (rejected > 0)
-    return fail(plural(rejected, "triangle") + " are non-manifold after triangulation; the reader had to drop them");
+    return fail(plural(rejected, "triangle") + is_are(rejected) +
+                " non-manifold after triangulation; the reader had to drop them");
   if (load.mesh.n_faces() == 0) return fail("no triangle with non-zero area");
   load.mesh.update_face_normals();
   return load;

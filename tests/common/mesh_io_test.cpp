@@ -30,6 +30,34 @@ TEST_F(MeshIo, ReadsAValidOff) {
   EXPECT_EQ(load.dropped_degenerate, 0u);
 }
 
+// CGAL's OFF writer puts a commented block before the header and comments between the
+// blocks, which OpenMesh's reader cannot skip: such files read as any other, and the cleaned
+// copy they go through leaves nothing behind.
+TEST_F(MeshIo, ReadsOffWithComments) {
+  auto leftovers = [] {
+    std::size_t n = 0;
+    for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
+      n += e.path().filename().string().rfind("meshcast-read-", 0) == 0;
+    return n;
+  };
+  const std::size_t before = leftovers();
+  const auto load = meshcast::geometry::read_mesh(
+      write("cgal.off",
+            "# Output of a CGAL tool\n#CBP\n# polyhedral_surface 0\n# ENDCBP\n\nOFF\n4 2 0\n\n# 4 vertices\n"
+            "# ------------------------------------------\n\n0 0 0\n1 0 0 # a comment\n0 1 0\n1 1 0\n\n"
+            "# 2 facets\n# ------------------------------------------\n3 0 1 2\n3 1 3 2\n\n# End of OFF #\n"));
+  ASSERT_TRUE(load.ok()) << load.error;
+  EXPECT_EQ(load.mesh.n_vertices(), 4u);
+  EXPECT_EQ(load.mesh.n_faces(), 2u);
+  EXPECT_EQ(load.mesh.point(Mesh::VertexHandle(1)), meshcast::geometry::Point(1, 0, 0));
+  // A coloured OFF with comments after the colours: the header's flags still reach OpenMesh.
+  const auto coloured = meshcast::geometry::read_mesh(
+      write("coff.off", "# colours\nCOFF\n3 1 0\n0 0 0 0.9 0 0 #red\n1 0 0 0 0.9 0 #green\n0 1 0 0 0 0.9\n3 0 1 2\n"));
+  ASSERT_TRUE(coloured.ok()) << coloured.error;
+  EXPECT_EQ(coloured.mesh.n_faces(), 1u);
+  EXPECT_EQ(leftovers(), before);
+}
+
 TEST_F(MeshIo, TriangulatesPolygons) {
   const auto load =
       meshcast::geometry::read_mesh(write("quad.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n"));
@@ -72,7 +100,7 @@ TEST_F(MeshIo, RejectsNonManifoldFaces) {
   const auto load = meshcast::geometry::read_mesh(
       write("fin.off", "OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0 0 1\n3 0 1 2\n3 1 0 3\n3 0 1 4\n"));
   EXPECT_FALSE(load.ok());
-  EXPECT_NE(load.error.find("non-manifold"), std::string::npos) << load.error;
+  EXPECT_NE(load.error.find("1 face is non-manifold"), std::string::npos) << load.error;
 }
 
 TEST_F(MeshIo, RejectsEmptyAndUnknown) {
