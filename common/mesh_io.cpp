@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -130,9 +131,10 @@ bool parse_long(std::string_view token, long long* value) {
 // OpenMesh's ascii OFF reader accepts truncated files and stale values silently, so the
 // structure is checked here first, one element per line (as every OFF writer does). It also
 // fails on comments, which CGAL's OFF writer puts before the header and between the blocks:
-// where the check goes through the whole file, *clean gets it without comments and blank
-// lines, for OpenMesh to read instead (left empty for the variants left to OpenMesh).
-std::string validate_off(const std::string& text, Declared* declared, std::string* clean) {
+// given `clean`, where the check goes through the whole file, *clean gets it without
+// comments and blank lines, for OpenMesh to read instead (it stays empty for the variants
+// left to OpenMesh).
+std::string validate_off(const std::string& text, Declared* declared, std::string* clean = nullptr) {
   Lines in(text);
   std::string_view line;
   std::size_t line_no = 0;
@@ -142,8 +144,10 @@ std::string validate_off(const std::string& text, Declared* declared, std::strin
       ++line_no;
       *toks = tokens(line);
       if (toks->empty()) continue;
-      for (std::size_t i = 0; i < toks->size(); ++i) kept.append(i ? " " : "").append((*toks)[i]);
-      kept.push_back('\n');
+      if (clean) {
+        for (std::size_t i = 0; i < toks->size(); ++i) kept.append(i ? " " : "").append((*toks)[i]);
+        kept.push_back('\n');
+      }
       return true;
     }
     return false;
@@ -193,7 +197,7 @@ std::string validate_off(const std::string& text, Declared* declared, std::strin
                std::to_string(idx) + " but the file has " + std::to_string(nv) + " vertices";
     }
   }
-  *clean = std::move(kept);
+  if (clean) *clean = std::move(kept);
   return {};
 }
 
@@ -203,7 +207,14 @@ bool read_clean_off(PolyMesh& poly, const std::string& clean, OpenMesh::IO::Opti
   std::string path = (std::filesystem::temp_directory_path() / "meshcast-read-XXXXXX.off").string();
   const int fd = ::mkstemps(path.data(), 4);
   if (fd < 0) return false;
-  const bool written = ::write(fd, clean.data(), clean.size()) == static_cast<ssize_t>(clean.size());
+  std::size_t done = 0;
+  while (done < clean.size()) {
+    const ssize_t n = ::write(fd, clean.data() + done, clean.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    done += static_cast<std::size_t>(n);
+  }
+  const bool written = done == clean.size();
   ::close(fd);
   const bool read = written && OpenMesh::IO::read_mesh(poly, path, options);
   ::unlink(path.c_str());
@@ -298,8 +309,8 @@ MeshLoad read_mesh(const std::string& path) {
   Declared declared;
   std::string clean_off;  // only for a file with comments, which OpenMesh's reader cannot skip
   if (*format == MeshFormat::off) {
-    if (auto why = validate_off(text, &declared, &clean_off); !why.empty()) return fail(why);
-    if (text.find('#') == std::string::npos) clean_off.clear();
+    const bool commented = text.find('#') != std::string::npos;
+    if (auto why = validate_off(text, &declared, commented ? &clean_off : nullptr); !why.empty()) return fail(why);
   } else if (*format == MeshFormat::ply) {
     declared = ply_declared(text);
   } else if (*format == MeshFormat::obj) {
@@ -313,8 +324,8 @@ MeshLoad read_mesh(const std::string& path) {
   {
     OmerrCapture capture;
     OpenMesh::IO::Options options;
-    const bool read = clean_off.empty() ? OpenMesh::IO::read_mesh(poly, path, options)
-                                        : read_clean_off(poly, clean_off, options);
+    const bool read =
+        clean_off.empty() ? OpenMesh::IO::read_mesh(poly, path, options) : read_clean_off(poly, clean_off, options);
     if (!read) return fail("not a readable " + lower(extension(*format)) + " file");
     invalid_index = capture.count("invalid vertex index");
     repeated_index = capture.count("equal vertices");
@@ -326,8 +337,9 @@ MeshLoad read_mesh(const std::string& path) {
   for (auto f : poly.faces())
     if (poly.status(f).fixed_nonmanifold()) ++non_manifold;
   if (non_manifold > 0)
-    return fail(plural(non_manifold, "face") + is_are(non_manifold) + " non-manifold (an edge with more than two faces, or "
-                "inconsistent orientation); the reader had to drop them");
+    return fail(plural(non_manifold, "face") + is_are(non_manifold) +
+                " non-manifold (an edge with more than two faces, or inconsistent orientation); the reader had to "
+                "drop them");
   if (declared.vertices && poly.n_vertices() < *declared.vertices)
     return fail("declares " + plural(*declared.vertices, "vertex") + " but only " +
                 std::to_string(poly.n_vertices()) + " could be read (truncated?)");

@@ -176,8 +176,12 @@ namespace {
 // it falls inside, else the nearest of the three edges.
 long double reference_distance(const Point& p, const Point& a, const Point& b, const Point& c) {
   using L = long double;
-  auto sub = [](const Point& u, const Point& v) { return std::array<L, 3>{L(u[0]) - v[0], L(u[1]) - v[1], L(u[2]) - v[2]}; };
-  auto dot = [](const std::array<L, 3>& u, const std::array<L, 3>& v) { return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]; };
+  auto sub = [](const Point& u, const Point& v) {
+    return std::array<L, 3>{L(u[0]) - v[0], L(u[1]) - v[1], L(u[2]) - v[2]};
+  };
+  auto dot = [](const std::array<L, 3>& u, const std::array<L, 3>& v) {
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+  };
   auto cross = [](const std::array<L, 3>& u, const std::array<L, 3>& v) {
     return std::array<L, 3>{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
   };
