@@ -5,6 +5,7 @@
 #include "../temp_dir.hpp"
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -34,13 +35,11 @@ TEST_F(MeshIo, ReadsAValidOff) {
 // blocks, which OpenMesh's reader cannot skip: such files read as any other, and the cleaned
 // copy they go through leaves nothing behind.
 TEST_F(MeshIo, ReadsOffWithComments) {
-  auto leftovers = [] {
-    std::size_t n = 0;
-    for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
-      n += e.path().filename().string().rfind("meshcast-read-", 0) == 0;
-    return n;
-  };
-  const std::size_t before = leftovers();
+  // The cleaned copy goes to the temporary directory: this test's own (each test is a process
+  // of its own), so that what it leaves behind shows whatever else runs beside it.
+  const fs::path tmp = dir_ / "tmp";
+  fs::create_directory(tmp);
+  ASSERT_EQ(::setenv("TMPDIR", tmp.c_str(), 1), 0);
   const auto load = meshcast::geometry::read_mesh(
       write("cgal.off",
             "# Output of a CGAL tool\n#CBP\n# polyhedral_surface 0\n# ENDCBP\n\nOFF\n4 2 0\n\n# 4 vertices\n"
@@ -55,7 +54,8 @@ TEST_F(MeshIo, ReadsOffWithComments) {
       write("coff.off", "# colours\nCOFF\n3 1 0\n0 0 0 0.9 0 0 #red\n1 0 0 0 0.9 0 #green\n0 1 0 0 0 0.9\n3 0 1 2\n"));
   ASSERT_TRUE(coloured.ok()) << coloured.error;
   EXPECT_EQ(coloured.mesh.n_faces(), 1u);
-  EXPECT_EQ(leftovers(), before);
+  EXPECT_TRUE(fs::is_empty(tmp));
+  ::unsetenv("TMPDIR");
 }
 
 TEST_F(MeshIo, TriangulatesPolygons) {
