@@ -240,8 +240,11 @@ int main(int argc, char** argv) {
               "engine/s", "kernel/s", "lean/s", "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s",
               "H engine", "H peer", "RMS eng", "RMS peer");
   // The 1M stream and its model, for the packet-size table.
-  std::optional<proto::Stream> big_stream;
-  const Case* big_case = nullptr;
+  struct Big {
+    proto::Stream stream;
+    const Case* model;
+  };
+  std::optional<Big> big_run;
   for (auto& c : cases) {
     server::DecomposeOptions options;
     options.model_name = c.name;
@@ -250,10 +253,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %zu vertices, base %zu, stream %zu, decomposed in %.1f s\n", c.name.c_str(),
                  c.mesh.n_vertices(), dec.summary.base_vertices, dec.summary.stream_vertices, cpu_seconds() - t0);
     const auto& s = dec.stream;
-    if (c.mesh.n_vertices() >= kBigVertices) {
-      big_stream = s;
-      big_case = &c;
-    }
+    if (c.mesh.n_vertices() >= kBigVertices) big_run = Big{s, &c};
     for (double loss : {0.0, 0.5}) {
       const Received r = receive(s, loss, 17);
       double mark = cpu_seconds();
@@ -296,6 +296,6 @@ int main(int argc, char** argv) {
       "floor: bare OpenMesh 1-to-3 splits of the base mesh (random / sequential face), no location, no flips.\n"
       "kernel: the engine's own splits and flips replayed on bare OpenMesh (no location, criterion or grid);\n"
       "lean: the same on a minimal array kernel with the same data (bench/support/lean_kernel.hpp).\n");
-  if (big_stream) print_packet_sizes(*big_stream, big_case->mesh, big_case->name);
+  if (big_run) print_packet_sizes(big_run->stream, big_run->model->mesh, big_run->model->name);
   return 0;
 }

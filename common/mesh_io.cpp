@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -205,18 +204,13 @@ std::string validate_off(const std::string& text, Declared* declared, std::strin
 // stream: the cleaned text goes through a temporary file of its own.
 bool read_clean_off(PolyMesh& poly, const std::string& clean, OpenMesh::IO::Options& options) {
   std::string path = (std::filesystem::temp_directory_path() / "meshcast-read-XXXXXX.off").string();
-  const int fd = ::mkstemps(path.data(), 4);
+  const int fd = ::mkstemps(path.data(), 4);  // a unique name, created for us
   if (fd < 0) return false;
-  std::size_t done = 0;
-  while (done < clean.size()) {
-    const ssize_t n = ::write(fd, clean.data() + done, clean.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
-    done += static_cast<std::size_t>(n);
-  }
-  const bool written = done == clean.size();
   ::close(fd);
-  const bool read = written && OpenMesh::IO::read_mesh(poly, path, options);
+  std::ofstream out(path, std::ios::binary);
+  out.write(clean.data(), static_cast<std::streamsize>(clean.size()));
+  out.close();  // flushed before the check: a failed flush fails it too
+  const bool read = !out.fail() && OpenMesh::IO::read_mesh(poly, path, options);
   ::unlink(path.c_str());
   return read;
 }
