@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "client/lossless_check.hpp"
 #include "client/loss_model.hpp"
 #include "client/rebuilder.hpp"
 #include "client/session.hpp"
@@ -28,7 +29,7 @@
 #include "proto/packetizer.hpp"
 #include "proto/stream_file.hpp"
 #include "server/carousel.hpp"
-#include "server/decompose/decomposer.hpp"
+#include "server/decompose/check_options_cli.hpp"
 
 namespace {
 
@@ -50,6 +51,7 @@ struct Options {
   std::size_t packet_size = proto::kDefaultPacketSize;
   std::string rate = "10M";
   std::size_t base_faces = 1000;
+  server::CheckOptions check;  // for mesh input, as meshcast-prep
   int quant_bits = proto::kDefaultQuantBits;
   std::string log_level = "warn";
   std::string sign_key;    // sign the cycle as meshcast-server --sign-key does
@@ -80,7 +82,7 @@ proto::Stream load_stream(const Options& o) {
   options.base_faces = o.base_faces;
   options.quant_bits = o.quant_bits;
   options.model_name = path.stem().string();
-  return server::decompose(load.mesh, options).stream;
+  return server::decompose_checked(load.mesh, options, client::check_lossless, o.check).stream;
 }
 
 bool is_base_datagram(std::span<const std::uint8_t> datagram) {
@@ -250,6 +252,7 @@ int main(int argc, char** argv) {
   app.add_option("--base-faces", o.base_faces, "base-mesh size for mesh input (default 1000)")
       ->check(CLI::Range(std::size_t{4}, std::size_t{1} << 21))
       ->type_name("N");
+  server::add_check_options(app, o.check);
   app.add_option("--quant-bits", o.quant_bits, "quantization for mesh input, 8..24 (default 16)")
       ->check(CLI::Range(proto::kMinQuantBits, proto::kMaxQuantBits))
       ->type_name("B");

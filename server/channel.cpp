@@ -29,7 +29,8 @@ bool has_extension(const std::string& path, const char* ext) {
   return e == ext;
 }
 
-proto::Stream load_stream(const ChannelConfig& config, std::string* origin, const std::atomic<bool>* stop) {
+proto::Stream load_stream(const ChannelConfig& config, std::string* origin, const std::atomic<bool>* stop,
+                          const LosslessCheck& check) {
   const auto& path = config.model;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw ConfigError("cannot read model " + path + ": no such file");
@@ -55,15 +56,20 @@ proto::Stream load_stream(const ChannelConfig& config, std::string* origin, cons
   options.stop = stop;
   Decomposition decomposition;
   try {
-    decomposition = decompose(load.mesh, options);
+    decomposition = check ? decompose_checked(load.mesh, options, check, config.check) : decompose(load.mesh, options);
   } catch (const DecomposeStopped&) {
     throw;
   } catch (const std::exception& e) {
     throw ConfigError("cannot prepare model " + path + ": " + e.what());
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  char text[64];
-  std::snprintf(text, sizeof text, "mesh prepared in %.2f s", seconds);
+  char text[128];
+  const auto& s = decomposition.summary;
+  if (s.lossless_hausdorff)
+    std::snprintf(text, sizeof text, "mesh prepared in %.2f s, %d decomposition%s checked: lossless Hausdorff %.3f%%",
+                  seconds, s.decompositions, s.decompositions == 1 ? "" : "s", 100 * *s.lossless_hausdorff);
+  else
+    std::snprintf(text, sizeof text, "mesh prepared in %.2f s", seconds);
   *origin = text;
   return std::move(decomposition.stream);
 }
@@ -76,9 +82,9 @@ std::string seconds(double s) {
 
 }  // namespace
 
-Broadcast prepare_broadcast(const ChannelConfig& config, const std::atomic<bool>* stop) {
+Broadcast prepare_broadcast(const ChannelConfig& config, const std::atomic<bool>* stop, const LosslessCheck& check) {
   Broadcast broadcast;
-  const auto stream = load_stream(config, &broadcast.origin, stop);
+  const auto stream = load_stream(config, &broadcast.origin, stop, check);
   if (stream.base.positions.size() < 3 || stream.base.faces.empty()) {
     throw ConfigError("model " + config.model + " has no base mesh");
   }

@@ -12,6 +12,7 @@
 
 #include "proto/packetizer.hpp"
 #include "server/carousel.hpp"
+#include "server/decompose/checked_decomposition.hpp"
 #include "server/sender.hpp"
 #include "server/server_config.hpp"
 
@@ -26,8 +27,10 @@ struct Broadcast {
 
 // Loads the model (.mcs, or a mesh prepared in memory by the decomposer) and builds
 // the carousel. Throws ConfigError with one line if the model is unusable, and
-// DecomposeStopped if *stop turns true while a mesh is being prepared.
-Broadcast prepare_broadcast(const ChannelConfig& config, const std::atomic<bool>* stop = nullptr);
+// DecomposeStopped if *stop turns true while a mesh is being prepared. A mesh's
+// decomposition is checked by `check` (config.check says how), if one is given.
+Broadcast prepare_broadcast(const ChannelConfig& config, const std::atomic<bool>* stop = nullptr,
+                            const LosslessCheck& check = {});
 
 // The start-up lines of §4: n, m, k, j, packets per cycle, base fragments, cycle and
 // segment time, expected tune-in wait, redundancy (j−1)/k beside the measured extra bytes.

@@ -13,13 +13,14 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "client/lossless_check.hpp"
 #include "common/atomic_file.hpp"
 #include "common/logging.hpp"
 #include "common/mesh_io.hpp"
 #include "common/tool_main.hpp"
 #include "proto/result.hpp"
 #include "proto/stream_file.hpp"
-#include "server/decompose/decomposer.hpp"
+#include "server/decompose/check_options_cli.hpp"
 
 namespace {
 
@@ -77,6 +78,8 @@ int prep(int argc, char** argv) {
   app.add_option("--chunk-size", options.chunk_size, "Vertices per chunk m (0: the base vertex count)")
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{0}, std::size_t{proto::kMaxStreamVertices}));
+  server::CheckOptions check;
+  server::add_check_options(app, check);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")
       ->capture_default_str()
       ->check(common::log_level_validator());
@@ -102,7 +105,7 @@ int prep(int argc, char** argv) {
   options.model_name = std::filesystem::path(mesh_path).stem().string();
   server::Decomposition decomposition;
   try {
-    decomposition = server::decompose(loaded.mesh, options);
+    decomposition = server::decompose_checked(loaded.mesh, options, client::check_lossless, check);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(mesh_path + ": " + e.what());
   }
@@ -123,6 +126,10 @@ int prep(int argc, char** argv) {
       {"stream_vertices", s.stream_vertices},
       {"feature_edges", s.feature_edges},
       {"locked_vertices", s.locked_vertices},
+      {"kept_vertices", s.kept_vertices},
+      {"decompositions", s.decompositions},
+      {"lossless_hausdorff", s.lossless_hausdorff ? nlohmann::json(*s.lossless_hausdorff) : nlohmann::json()},
+      {"lossless_rms", s.lossless_rms ? nlohmann::json(*s.lossless_rms) : nlohmann::json()},
       {"chunk_size", decomposition.stream.chunk_size},
       {"stopped_early", s.stopped_early},
       {"dropped_isolated", loaded.dropped_isolated},

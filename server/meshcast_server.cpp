@@ -5,6 +5,7 @@
 
 #include <asio/io_context.hpp>
 
+#include "client/lossless_check.hpp"
 #include "common/logging.hpp"
 #include "common/multicast.hpp"
 #include "common/tool_main.hpp"
@@ -22,7 +23,7 @@ int check(const meshcast::server::ServerConfig& config) {
   asio::io_context io;
   std::string line;
   for (const auto& channel : config.channels) {
-    const auto broadcast = server::prepare_broadcast(channel);
+    const auto broadcast = server::prepare_broadcast(channel, nullptr, client::check_lossless);
     common::open_sender(io, channel.group, channel.sender);
     line += (line.empty() ? "" : "; ") + server::describe(channel, broadcast).front();
   }
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
     const auto config = server::resolve_config(*command_line);
     if (command_line->check) return check(config);
     common::setup_logging(config.log_level, "meshcast-server");
-    server::ServerDaemon daemon(*command_line, config);
+    server::ServerDaemon daemon(*command_line, config, client::check_lossless);
     return daemon.run();
   });
 }

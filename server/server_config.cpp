@@ -22,7 +22,7 @@ const std::set<std::string>& channel_keys() {
   static const std::set<std::string> keys{"model",   "group",      "interface",  "ttl",        "loopback",
                                           "source",  "rate",       "j",          "latency",    "packet-size",
                                           "quant-bits", "base-faces", "feature-angle", "drop", "seed",
-                                          "cycles", "sign-key"};
+                                          "cycles", "sign-key", "rebuild-tolerance", "check-rounds"};
   return keys;
 }
 
@@ -117,6 +117,16 @@ ChannelConfig make_channel(const std::string& name, const Settings& settings) {
     if (!parse_number(t, &angle) || angle < 0 || angle > 180) throw fail("feature angle must be 0..180 degrees: " + t);
     c.feature_angle_deg = angle;
   }
+  if (auto t = get(settings, "rebuild-tolerance"); !t.empty()) {
+    double percent = 0;
+    if (!parse_number(t, &percent) || !(percent >= 0 && percent <= 100))
+      throw fail("rebuild tolerance must be 0..100 (% of the diagonal): " + t);
+    c.check.tolerance = percent / 100;
+  }
+  if (auto t = get(settings, "check-rounds"); !t.empty()) {
+    if (!parse_number(t, &c.check.max_rounds) || c.check.max_rounds < 0 || c.check.max_rounds > 64)
+      throw fail("check rounds must be a whole number 0..64: " + t);
+  }
   if (auto t = get(settings, "drop"); !t.empty()) {
     if (!parse_number(t, &c.drop) || !(c.drop >= 0 && c.drop < 1))
       throw fail("drop must be a fraction 0 <= P < 1: " + t);
@@ -164,6 +174,12 @@ std::optional<CommandLine> parse_command_line(int argc, const char* const* argv,
   option("quant-bits", "quantization bits per axis for mesh input, 8..24 (default 16)")->type_name("B");
   option("base-faces", "base-mesh size for mesh input (default 1000)")->type_name("N");
   option("feature-angle", "feature-edge dihedral angle for mesh input")->type_name("DEG");
+  option("rebuild-tolerance",
+         "for mesh input: Hausdorff distance (% of the diagonal) a simulated lossless rebuild may reach; "
+         "the input vertices around larger errors stay in the base mesh (default 0.5, 0: no check)")
+      ->type_name("PCT");
+  option("check-rounds", "for mesh input: decompositions that check may run after the first (default 8)")
+      ->type_name("N");
   option("drop", "drop this seeded fraction of datagrams before sending (demos, tests)")->type_name("P");
   option("seed", "seed of the drop pattern (default 1)")->type_name("S");
   option("cycles", "send this many cycles, then stop (default: until SIGTERM)")->type_name("N");

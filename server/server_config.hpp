@@ -12,6 +12,7 @@
 
 #include "common/multicast.hpp"
 #include "common/signing.hpp"
+#include "server/decompose/checked_decomposition.hpp"
 
 namespace meshcast::server {
 
@@ -33,6 +34,7 @@ struct ChannelConfig {
   int quant_bits = 16;
   std::size_t base_faces = 1000;
   std::optional<double> feature_angle_deg;  // unset: the decomposer's default
+  CheckOptions check;                       // of a mesh's decomposition, if the daemon has a check
   double drop = 0;
   std::uint64_t seed = 1;
   std::uint64_t cycles = 0;  // send this many cycles, then stop; 0: until SIGTERM

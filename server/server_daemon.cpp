@@ -20,7 +20,7 @@ namespace {
 
 constexpr auto kStatusInterval = std::chrono::seconds(1);
 constexpr int kLogEveryTicks = 60;  // an info line a minute; the rest at debug
-// While models are prepared (a minute for 1M vertices, longer on a slow machine), the
+// While models are prepared (minutes for 1M vertices with the check on the decomposition), the
 // service manager's timeout is pushed back by kPrepareGrace every kPrepareTick: at start-up
 // its start timeout (90 s by default), so a long preparation is not killed and restarted;
 // in a reload the same timeout, which systemd arms on RELOADING=1 and on expiry marks the
@@ -36,8 +36,9 @@ std::uint64_t wire_bytes(const Channel& channel) {
 
 }  // namespace
 
-ServerDaemon::ServerDaemon(CommandLine command_line, const ServerConfig& config)
+ServerDaemon::ServerDaemon(CommandLine command_line, const ServerConfig& config, LosslessCheck check)
     : command_line_(std::move(command_line)),
+      check_(std::move(check)),
       signals_(io_, SIGINT, SIGTERM, SIGHUP),
       status_timer_(io_),
       watchdog_timer_(io_) {
@@ -58,9 +59,9 @@ ServerDaemon::~ServerDaemon() {
   if (reload_thread_.joinable()) reload_thread_.join();
 }
 
-// A 1M-vertex mesh takes a minute to prepare: a worker does it while this thread waits
-// for SIGTERM or SIGINT, which stops the preparation. A signal that comes once the worker
-// is done waits in the signal set for run().
+// A 1M-vertex mesh takes minutes to prepare (decimation and its check): a worker does it
+// while this thread waits for SIGTERM or SIGINT, which stops the preparation. A signal that
+// comes once the worker is done waits in the signal set for run().
 std::vector<Broadcast> ServerDaemon::prepare_models(const ServerConfig& config) {
   std::vector<Broadcast> broadcasts;
   std::exception_ptr failure;
@@ -68,7 +69,7 @@ std::vector<Broadcast> ServerDaemon::prepare_models(const ServerConfig& config) 
   std::thread worker([&] {
     try {
       for (const auto& channel_config : config.channels)
-        broadcasts.push_back(prepare_broadcast(channel_config, &stopping_));
+        broadcasts.push_back(prepare_broadcast(channel_config, &stopping_, check_));
     } catch (const DecomposeStopped&) {
       // stopping_ is set: nothing to rethrow
     } catch (...) {
@@ -194,7 +195,7 @@ void ServerDaemon::start_reload() {
       auto config = resolve_config(command_line_);
       std::vector<Broadcast> broadcasts;
       for (const auto& channel_config : config.channels)
-        broadcasts.push_back(prepare_broadcast(channel_config, &stopping_));
+        broadcasts.push_back(prepare_broadcast(channel_config, &stopping_, check_));
       asio::post(io_, [this, config = std::move(config), broadcasts = std::move(broadcasts)]() mutable {
         apply(std::move(config), std::move(broadcasts));
       });

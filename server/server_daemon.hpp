@@ -22,8 +22,9 @@ class ServerDaemon {
  public:
   // Loads every model and opens every socket; throws ConfigError or std::system_error
   // (one line each) if any fails, before anything is sent. SIGTERM or SIGINT meanwhile
-  // stops it early, and run() then returns at once.
-  ServerDaemon(CommandLine command_line, const ServerConfig& config);
+  // stops it early, and run() then returns at once. `check` checks a mesh's decomposition
+  // (meshcast-server passes the client's simulated lossless rebuild).
+  ServerDaemon(CommandLine command_line, const ServerConfig& config, LosslessCheck check = {});
   ~ServerDaemon();
 
   // Sends until SIGTERM or SIGINT, or until every channel has sent its --cycles; returns
@@ -44,6 +45,7 @@ class ServerDaemon {
   void do_watchdog();
 
   CommandLine command_line_;
+  LosslessCheck check_;
   asio::io_context io_;
   asio::signal_set signals_;
   asio::steady_timer status_timer_;

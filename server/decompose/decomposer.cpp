@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <stdexcept>
+#include <tuple>
 
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
@@ -32,6 +33,24 @@ constexpr float kMaxAspectRatio = 5.0f;
 constexpr double kMaxNormalDeviationDeg = 75.0;
 
 using Decimater = RecheckingDecimaterT<Mesh>;
+
+// Locks the vertices whose quantized position is listed (the decimater never removes a locked
+// vertex); returns how many it locked beside those the feature rules locked already.
+std::size_t keep_in_base(Mesh& mesh, const std::vector<proto::QuantizedPoint>& quantized,
+                         std::vector<proto::QuantizedPoint> keep) {
+  auto less = [](const proto::QuantizedPoint& a, const proto::QuantizedPoint& b) {
+    return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z);
+  };
+  std::sort(keep.begin(), keep.end(), less);
+  std::size_t locked = 0;
+  for (auto v : mesh.vertices()) {
+    const auto& q = quantized[static_cast<std::size_t>(v.idx())];
+    if (mesh.status(v).locked() || !std::binary_search(keep.begin(), keep.end(), q, less)) continue;
+    mesh.status(v).set_locked(true);
+    ++locked;
+  }
+  return locked;
+}
 
 }  // namespace
 
@@ -84,6 +103,7 @@ Decomposition decompose(const Mesh& input, const DecomposeOptions& options, Deco
       features.feature_edges, features.boundary_edges, features.paths, features.locked_vertices, features.dropped_paths,
       features.dropped_edges);
   if (options.stop && options.stop->load()) throw DecomposeStopped();
+  const std::size_t kept = keep_in_base(mesh, quantized, options.keep);
   std::vector<char> feature_vertex(mesh.n_vertices(), 0);
   for (auto v : mesh.vertices()) feature_vertex[static_cast<std::size_t>(v.idx())] = mesh.status(v).feature();
   if (trace) {
@@ -97,6 +117,7 @@ Decomposition decompose(const Mesh& input, const DecomposeOptions& options, Deco
   summary.input_faces = mesh.n_faces();
   summary.feature_edges = features.feature_edges;
   summary.locked_vertices = features.locked_vertices;
+  summary.kept_vertices = kept;
 
   // Which input vertex each survivor was: garbage collection reorders.
   OpenMesh::VPropHandleT<int> input_index;

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -23,6 +24,9 @@ struct DecomposeOptions {
   std::size_t chunk_size = 0;          // 0: m = base vertex count (the paper)
   std::string model_name;
   proto::FlipParams flip{};
+  // Input vertices to keep in the base mesh, by their quantized positions (in the stream's box,
+  // which depends on the input only): decompose_checked names them (checked_decomposition.hpp).
+  std::vector<proto::QuantizedPoint> keep;
   // Once *stop is true, decompose throws DecomposeStopped at its next check (every few
   // thousand collapses): a daemon asked to exit does not wait for a long decimation.
   const std::atomic<bool>* stop = nullptr;
@@ -34,9 +38,12 @@ struct DecomposeStopped : std::runtime_error {
 
 struct DecomposeSummary {
   std::size_t input_vertices = 0, input_faces = 0, base_vertices = 0, base_faces = 0, stream_vertices = 0,
-              feature_edges = 0, locked_vertices = 0;
+              feature_edges = 0, locked_vertices = 0, kept_vertices = 0;
   bool stopped_early = false;
   double seconds = 0;
+  // Set by decompose_checked: the decompositions it ran, and the chosen one's lossless rebuild.
+  int decompositions = 1;
+  std::optional<double> lossless_hausdorff, lossless_rms;  // relative to the diagonal
 };
 
 struct Decomposition {

@@ -68,6 +68,23 @@ TEST_F(SimTest, LosslessBroadcastCompletesInOneCycleWithLowError) {
   EXPECT_EQ(j["packets_lost_estimate"], 0);
 }
 
+// Models whose base mesh bridges a gap or a concave part rebuilt, with every vertex received,
+// 2-8% of the diagonal off until prep checked its decomposition (server/decompose/
+// checked_decomposition.hpp); with the check, every libcgal-demo model is within 1%
+// (bench/models). Without it these three are not: the test shows the check doing it.
+TEST_F(SimTest, CheckedDecompositionRebuildsModelsWithGapsLosslessly) {
+  for (const char* name : {"bull", "femur", "mannequin-devil"}) {
+    const auto model = std::string(MESHCAST_TEST_DATA) + "/" + name + ".off";
+    const auto checked = sim(model + " --reference " + model + " --lossless-base");
+    ASSERT_EQ(checked.exit_code, 0) << name;
+    EXPECT_LE(checked.json["hausdorff"].get<double>(), 0.01) << name;
+    EXPECT_LE(checked.json["rms"].get<double>(), 0.001) << name;
+    const auto unchecked = sim(model + " --reference " + model + " --lossless-base --rebuild-tolerance 0");
+    ASSERT_EQ(unchecked.exit_code, 0) << name;
+    EXPECT_GT(unchecked.json["hausdorff"].get<double>(), 0.02) << name;
+  }
+}
+
 TEST_F(SimTest, LossyBroadcastCompletesAfterExtraCyclesAndLosesAboutP) {
   const auto r = sim(kFandisk + " --loss 0.3 --seed 3 --cycles 30");
   ASSERT_EQ(r.exit_code, 0) << r.out;

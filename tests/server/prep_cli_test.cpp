@@ -87,12 +87,34 @@ TEST_F(PrepCli, BadUsageExits2) {
   EXPECT_EQ(prep(model + " -o " + (dir_ / "a.mcs").string() + " --quant-bits 40").code, 2);
   EXPECT_EQ(prep(model + " -o " + (dir_ / "a.mcs").string() + " --feature-angle -3").code, 2);
   EXPECT_EQ(prep(model + " -o " + (dir_ / "a.mcs").string() + " --no-such-option").code, 2);
+  EXPECT_EQ(prep(model + " -o " + (dir_ / "a.mcs").string() + " --rebuild-tolerance -1").code, 2);
+  EXPECT_EQ(prep(model + " -o " + (dir_ / "a.mcs").string() + " --check-rounds many").code, 2);
   EXPECT_EQ(prep(model + " -o " + (dir_ / "no/such/dir/a.mcs").string()).code, 2);
   EXPECT_EQ(files(), 0u);
   EXPECT_EQ(prep("--inspect " + model).code, 2);
   const auto help = prep("--help");
   EXPECT_EQ(help.code, 0);
   EXPECT_NE(help.out.find("--base-faces"), std::string::npos);
+  EXPECT_NE(help.out.find("--rebuild-tolerance"), std::string::npos);
+}
+
+// The summary tells what the check on the decomposition did; --rebuild-tolerance 0 skips it.
+TEST_F(PrepCli, ReportsTheCheckOnItsDecomposition) {
+  const auto model = std::string(MESHCAST_TEST_DATA) + "/bull.off";
+  const auto checked = prep(model + " -o " + (dir_ / "checked.mcs").string() + " --log-level warn");
+  ASSERT_EQ(checked.code, 0) << checked.err;
+  const auto summary = nlohmann::json::parse(checked.out);
+  EXPECT_GT(summary["decompositions"].get<int>(), 1);
+  EXPECT_GT(summary["kept_vertices"].get<std::size_t>(), 0u);
+  EXPECT_LE(summary["lossless_hausdorff"].get<double>(), 0.01);
+  EXPECT_GT(summary["lossless_rms"].get<double>(), 0);
+
+  const auto plain = prep(model + " -o " + (dir_ / "plain.mcs").string() + " --rebuild-tolerance 0 --log-level warn");
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  const auto unchecked = nlohmann::json::parse(plain.out);
+  EXPECT_EQ(unchecked["decompositions"].get<int>(), 1);
+  EXPECT_EQ(unchecked["kept_vertices"].get<std::size_t>(), 0u);
+  EXPECT_TRUE(unchecked["lossless_hausdorff"].is_null());
 }
 
 TEST_F(PrepCli, WritesStreamAndSummary) {
@@ -131,7 +153,8 @@ TEST_F(PrepCli, WritesStreamAndSummary) {
 }
 
 TEST_F(PrepCli, ReadsOptionsFromConfigFile) {
-  const auto config = write("prep.ini", "base-faces = 300\nchunk-size = 100\nquant-bits = 12\n");
+  // Without the check, which keeps vertices in the base mesh past the size asked.
+  const auto config = write("prep.ini", "base-faces = 300\nchunk-size = 100\nquant-bits = 12\nrebuild-tolerance = 0\n");
   const auto out = (dir_ / "joint.mcs").string();
   const auto run = prep(std::string(MESHCAST_TEST_DATA) + "/mech-holes-shark.off -o " + out + " --config " + config +
                         " --log-level off");

@@ -74,6 +74,8 @@ TEST(ServerConfigTest, DefaultsFollowTheIssue) {
   EXPECT_EQ(c.quant_bits, 16);
   EXPECT_EQ(c.rate_bps, 10'000'000u);
   EXPECT_EQ(c.cycles, 0u);  // until SIGTERM
+  EXPECT_DOUBLE_EQ(c.check.tolerance, 0.005);
+  EXPECT_EQ(c.check.max_rounds, 8);
   EXPECT_TRUE(c.group.address.is_v6());
 }
 
@@ -96,6 +98,11 @@ TEST(ServerConfigTest, SectionsAreChannelsAndWinOverTheCommandLineAndTheTopLevel
   EXPECT_EQ(west.latency, 2s);
   EXPECT_EQ(west.packet_size, 9000u);
   EXPECT_EQ(west.model, "b.off");
+  const auto checked = resolve_config(parse({"--model", "m.off", "--group", "239.255.0.1:5000", "--rebuild-tolerance",
+                                             "1.5", "--check-rounds", "2"}))
+                           .channels.at(0);
+  EXPECT_DOUBLE_EQ(checked.check.tolerance, 0.015);
+  EXPECT_EQ(checked.check.max_rounds, 2);
   std::filesystem::remove(path);
 }
 
@@ -118,6 +125,9 @@ TEST(ServerConfigTest, BadValuesAreOneLineErrors) {
   EXPECT_NE(with({"--cycles", "0"}).find("cycles must"), std::string::npos);
   EXPECT_NE(with({"--cycles", "two"}).find("cycles must"), std::string::npos);
   EXPECT_NE(with({"--loopback", "maybe"}).find("loopback"), std::string::npos);
+  EXPECT_NE(with({"--rebuild-tolerance", "-1"}).find("rebuild tolerance"), std::string::npos);
+  EXPECT_NE(with({"--rebuild-tolerance", "much"}).find("rebuild tolerance"), std::string::npos);
+  EXPECT_NE(with({"--check-rounds", "65"}).find("check rounds"), std::string::npos);
   EXPECT_NE(with({"--log-level", "loud"}).find("log level"), std::string::npos);
   EXPECT_NE(error_of({"--group", "239.255.0.1:5000"}).find("no model"), std::string::npos);
   EXPECT_NE(error_of({"--model", "m.mcs"}).find("no group"), std::string::npos);

@@ -458,6 +458,26 @@ TEST(ServerLoopbackTest, CyclesStopsWhenTheFirstBurstHoldsThemAll) {
   EXPECT_NE(daemon.log().find("sent 1 cycle: stopping"), std::string::npos) << daemon.log();
 }
 
+// A mesh is prepared as meshcast-prep prepares it: its decomposition checked by a simulated
+// lossless rebuild (bull's needs more than one), unless --rebuild-tolerance 0.
+TEST(ServerLoopbackTest, AMeshsDecompositionIsChecked) {
+  TempDir dir;
+  const auto model = std::string(MESHCAST_TEST_DATA) + "/bull.off";
+  const auto g = group(14) + ":" + std::to_string(port(14));
+  Daemon checked({"--model", model, "--group", g, "--interface", "127.0.0.1", "--rate", "100M", "--cycles", "1"},
+                 dir / "checked.log");
+  ASSERT_TRUE(checked.started());
+  EXPECT_EQ(checked.wait(60s), 0) << checked.log();
+  EXPECT_NE(checked.log().find("lossless rebuild of decomposition 2"), std::string::npos) << checked.log();
+  EXPECT_NE(checked.log().find("decompositions checked: lossless Hausdorff"), std::string::npos) << checked.log();
+  Daemon unchecked({"--model", model, "--group", g, "--interface", "127.0.0.1", "--rate", "100M", "--cycles", "1",
+                    "--rebuild-tolerance", "0"},
+                   dir / "unchecked.log");
+  ASSERT_TRUE(unchecked.started());
+  EXPECT_EQ(unchecked.wait(60s), 0) << unchecked.log();
+  EXPECT_EQ(unchecked.log().find("lossless"), std::string::npos) << unchecked.log();
+}
+
 TEST(ServerLoopbackTest, BadInputIsOneLineAndExitTwo) {
   TempDir dir;
   make_model(dir, "ok.mcs", 7, 100);
