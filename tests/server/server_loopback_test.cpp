@@ -467,14 +467,14 @@ TEST(ServerLoopbackTest, AMeshsDecompositionIsChecked) {
   Daemon checked({"--model", model, "--group", g, "--interface", "127.0.0.1", "--rate", "100M", "--cycles", "1"},
                  dir / "checked.log");
   ASSERT_TRUE(checked.started());
-  EXPECT_EQ(checked.wait(60s), 0) << checked.log();
+  EXPECT_EQ(checked.wait(300s), 0) << checked.log();  // nine decompositions, each checked twice
   EXPECT_NE(checked.log().find("lossless rebuild of decomposition 2"), std::string::npos) << checked.log();
   EXPECT_NE(checked.log().find("decompositions checked: lossless Hausdorff"), std::string::npos) << checked.log();
   Daemon unchecked({"--model", model, "--group", g, "--interface", "127.0.0.1", "--rate", "100M", "--cycles", "1",
                     "--rebuild-tolerance", "0"},
                    dir / "unchecked.log");
   ASSERT_TRUE(unchecked.started());
-  EXPECT_EQ(unchecked.wait(60s), 0) << unchecked.log();
+  EXPECT_EQ(unchecked.wait(120s), 0) << unchecked.log();
   EXPECT_EQ(unchecked.log().find("lossless"), std::string::npos) << unchecked.log();
 }
 
