@@ -14,8 +14,8 @@ namespace meshcast::client {
 // proto::packetize cuts at the default packet size, each inserted as one batch): in stream order,
 // and in a seeded random permutation, which stands for the clients that tune in mid-cycle with
 // j > 1 or lose packets and so insert out of order. Bull, femur, mannequin-devil and cheese,
-// checked in stream order only, rebuilt within 0.65% in that order but 2.6-5.4% in random
-// order or tuned in mid-cycle with j = 4; checked in both, within 1% in every one of these.
+// checked in stream order only, rebuilt within 0.65% in that order but up to 5.4% in random
+// order or tuned in mid-cycle with j = 4; checked in both, within 0.97% in every one of these.
 // Measures each rebuild against `input` (the verdict has the worse) and names for the base mesh
 // the corners of the input's faces a rebuild misses by more than `tolerance` (relative to the
 // input's diagonal), and of the rebuilt faces that stray that far, with the corners of the

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <compare>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -24,7 +25,7 @@ struct Box {
 // A position as B-bit integers per axis over the announced box.
 struct QuantizedPoint {
   std::uint32_t x = 0, y = 0, z = 0;
-  bool operator==(const QuantizedPoint&) const = default;
+  auto operator<=>(const QuantizedPoint&) const = default;  // x, then y, then z: for sorted lists
 };
 
 // Thresholds of the combined flip criterion (§3.3.2). The server announces them

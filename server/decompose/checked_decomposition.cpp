@@ -4,21 +4,16 @@
 
 #include <algorithm>
 #include <chrono>
-#include <tuple>
 
 namespace meshcast::server {
 
 namespace {
 
-bool less(const proto::QuantizedPoint& a, const proto::QuantizedPoint& b) {
-  return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z);
-}
-
 // Adds the points `keep` lacks; returns how many.
 std::size_t merge(std::vector<proto::QuantizedPoint>& keep, std::vector<proto::QuantizedPoint> more) {
   const std::size_t before = keep.size();
   keep.insert(keep.end(), more.begin(), more.end());
-  std::sort(keep.begin(), keep.end(), less);
+  std::sort(keep.begin(), keep.end());
   keep.erase(std::unique(keep.begin(), keep.end()), keep.end());
   return keep.size() - before;
 }

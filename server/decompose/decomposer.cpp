@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <stdexcept>
-#include <tuple>
 
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
@@ -38,14 +37,11 @@ using Decimater = RecheckingDecimaterT<Mesh>;
 // vertex); returns how many it locked beside those the feature rules locked already.
 std::size_t keep_in_base(Mesh& mesh, const std::vector<proto::QuantizedPoint>& quantized,
                          std::vector<proto::QuantizedPoint> keep) {
-  auto less = [](const proto::QuantizedPoint& a, const proto::QuantizedPoint& b) {
-    return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z);
-  };
-  std::sort(keep.begin(), keep.end(), less);
+  std::sort(keep.begin(), keep.end());
   std::size_t locked = 0;
   for (auto v : mesh.vertices()) {
     const auto& q = quantized[static_cast<std::size_t>(v.idx())];
-    if (mesh.status(v).locked() || !std::binary_search(keep.begin(), keep.end(), q, less)) continue;
+    if (mesh.status(v).locked() || !std::binary_search(keep.begin(), keep.end(), q)) continue;
     mesh.status(v).set_locked(true);
     ++locked;
   }
