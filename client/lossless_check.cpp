@@ -68,7 +68,7 @@ std::optional<Mesh> rebuild(const proto::Stream& stream, const proto::Quantizer&
 
 // Appends to `keep` the corners of the input's faces that `rebuilt` misses by more than
 // `limit`, and of the rebuilt faces that stray that far, with the input face under each.
-void name_errors(const Mesh& rebuilt, const Mesh& input, double limit, const proto::Stream& stream,
+void name_errors(const Mesh& rebuilt, const Mesh& input, double limit, const proto::Box& box,
                  const proto::Quantizer& quantizer, std::vector<proto::QuantizedPoint>& keep) {
   auto keep_corners = [&](const Mesh& mesh, Mesh::FaceHandle f) {
     for (auto v : mesh.fv_range(f)) {
@@ -77,10 +77,10 @@ void name_errors(const Mesh& rebuilt, const Mesh& input, double limit, const pro
     }
   };
   // The grids' box holds both meshes: the stream's box is the input's.
-  auto rebuilt_grid = grid_of(rebuilt, stream.box);
+  auto rebuilt_grid = grid_of(rebuilt, box);
   for (auto f : input.faces())
     if (distance(rebuilt_grid, rebuilt, centroid(input, f)) > limit) keep_corners(input, f);
-  auto input_grid = grid_of(input, stream.box);
+  auto input_grid = grid_of(input, box);
   for (auto f : rebuilt.faces()) {
     const auto hit = input_grid.nearest_face(input, centroid(rebuilt, f));
     if (!hit || std::sqrt(hit->squared_distance) <= limit) continue;
@@ -104,10 +104,10 @@ geometry::LosslessVerdict check_lossless(const proto::Stream& stream, const Mesh
       verdict.stopped = true;
       return verdict;
     }
-    const auto distance = geometry::surface_distance(*rebuilt, input);
-    if (order == &stream || distance.hausdorff > verdict.distance.hausdorff) verdict.distance = distance;
-    if (distance.hausdorff > tolerance)
-      name_errors(*rebuilt, input, tolerance * distance.diagonal, stream, quantizer, verdict.keep);
+    const auto measured = geometry::surface_distance(*rebuilt, input);
+    if (order == &stream || measured.hausdorff > verdict.distance.hausdorff) verdict.distance = measured;
+    if (measured.hausdorff > tolerance)
+      name_errors(*rebuilt, input, tolerance * measured.diagonal, stream.box, quantizer, verdict.keep);
   }
   return verdict;
 }

@@ -20,7 +20,8 @@ namespace meshcast::client {
 // the corners of the input's faces a rebuild misses by more than `tolerance` (relative to the
 // input's diagonal), and of the rebuilt faces that stray that far, with the corners of the
 // input face under each: both the bridge over a gap and the gap's floor. Once *stop is true it
-// returns, with `stopped` set, after the packet it is inserting.
+// returns, with `stopped` set, after the packet it is inserting; a distance measurement under
+// way is not interrupted (about half a minute each for 1.66M vertices).
 geometry::LosslessVerdict check_lossless(const proto::Stream& stream, const geometry::Mesh& input, double tolerance,
                                          const std::atomic<bool>* stop = nullptr);
 

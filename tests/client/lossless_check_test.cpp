@@ -61,20 +61,20 @@ TEST(LosslessCheck, KeepingThoseVerticesBringsBullWithinTheTolerance) {
   EXPECT_LT(checked.summary.base_faces, 4000u);
 }
 
-// A daemon asked to stop does not wait for the rest of the check (half a minute for 1M vertices).
+// A daemon asked to stop does not wait for the rest of the check (minutes for 1M vertices).
 TEST(LosslessCheck, StopsWhenAsked) {
   const auto mesh = load("bull.off");
   std::atomic<bool> stop{true};
   EXPECT_TRUE(check_lossless(server::decompose(mesh, {}).stream, mesh, 0.005, &stop).stopped);
   server::DecomposeOptions options;
-  std::atomic<int> checks{0};
+  int checks = 0;
   // Stopped during the first check: decompose itself saw no stop yet.
   auto stopping = [&](const proto::Stream& s, const geometry::Mesh& m, double t, const std::atomic<bool>*) {
     ++checks;
     return check_lossless(s, m, t, &stop);
   };
   EXPECT_THROW(server::decompose_checked(mesh, options, stopping, {}), server::DecomposeStopped);
-  EXPECT_EQ(checks.load(), 1);
+  EXPECT_EQ(checks, 1);
 }
 
 }  // namespace

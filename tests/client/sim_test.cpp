@@ -69,7 +69,7 @@ TEST_F(SimTest, LosslessBroadcastCompletesInOneCycleWithLowError) {
 }
 
 // Models whose base mesh bridges a gap or a concave part rebuilt, with every vertex received,
-// 2-8% of the diagonal off until prep checked its decomposition (server/decompose/
+// 4-8% of the diagonal off until prep checked its decomposition (server/decompose/
 // checked_decomposition.hpp); with the check, every libcgal-demo model is within 1%
 // (bench/models). Without it these three are not: the test shows the check doing it.
 TEST_F(SimTest, CheckedDecompositionRebuildsModelsWithGapsLosslessly) {
