@@ -17,11 +17,13 @@ namespace meshcast::client {
 // checked in stream order only, rebuilt within 0.65% in that order but up to 5.4% in random
 // order or tuned in mid-cycle with j = 4; checked in both, within 0.97% in every one of these.
 // Measures each rebuild against `input` (the verdict has the worse) and names for the base mesh
-// the corners of the input's faces a rebuild misses by more than `tolerance` (relative to the
-// input's diagonal), and of the rebuilt faces that stray that far, with the corners of the
-// input face under each: both the bridge over a gap and the gap's floor. Once *stop is true it
-// returns, with `stopped` set, after the packet it is inserting; a distance measurement under
-// way is not interrupted (about half a minute each for 1.66M vertices).
+// the corners of the input's faces with a distance sample farther than `tolerance` (relative to
+// the input's diagonal) from the rebuild, and of the rebuilt faces with one that far from the
+// input, with the corners of the input face nearest to it: both the bridge over a gap and the
+// gap's floor. The two orders run at once, on two threads, each with its own engine and
+// rebuilt mesh (twice the memory of one rebuild). Once *stop is true it returns, with
+// `stopped` set, after the packets being inserted; a distance measurement under way is not
+// interrupted (about half a minute for 1.66M vertices).
 geometry::LosslessVerdict check_lossless(const proto::Stream& stream, const geometry::Mesh& input, double tolerance,
                                          const std::atomic<bool>* stop = nullptr);
 

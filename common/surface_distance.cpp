@@ -36,7 +36,9 @@ struct OneSided {
 // point bounds the distance at a point q nearby (1-Lipschitz: d(q) <= d(p) + |q - p|); the
 // bound from the face's corners and its previous sample picks the grid level for q. Vertices
 // go in breadth-first order, so that each but the first of a component has a measured neighbour.
-OneSided one_sided(const Mesh& from, const Mesh& to, GridLevels& grids, std::size_t target) {
+// Faces of `from` with a sample farther than `far_limit` go to *far (when given).
+OneSided one_sided(const Mesh& from, const Mesh& to, GridLevels& grids, std::size_t target, double far_limit,
+                   std::vector<FarFaces::Face>* far) {
   OneSided out;
   const double total_area = surface_size(from).area;
   if (to.n_faces() == 0) {
@@ -45,11 +47,15 @@ OneSided one_sided(const Mesh& from, const Mesh& to, GridLevels& grids, std::siz
   }
   constexpr double kUnknown = std::numeric_limits<double>::infinity();
   double sum_sq = 0, weight = 0;
+  Mesh::FaceHandle sampled;  // the face whose samples are being measured (none for vertex samples)
   // Returns the distance at p (kUnknown if p is skipped).
   auto measure = [&](const Point& p, double w, double bound) {
     if (!finite(p)) return kUnknown;
     const auto hit = grids.nearest(p, bound);
     if (!hit) return kUnknown;
+    if (far && sampled.is_valid() && hit->squared_distance > far_limit * far_limit &&
+        (far->empty() || far->back().face != sampled))
+      far->push_back({sampled, hit->face});
     out.max = std::max(out.max, hit->squared_distance);
     sum_sq += w * hit->squared_distance;
     weight += w;
@@ -91,6 +97,7 @@ OneSided one_sided(const Mesh& from, const Mesh& to, GridLevels& grids, std::siz
       const Point &a = from.point(c[0]), &b = from.point(c[1]), &d = from.point(c[2]);
       const double area = 0.5 * ((b - a) % (d - a)).norm();
       if (!(area > 0) || !std::isfinite(area)) continue;
+      sampled = f;
       Point previous(0, 0, 0);
       double at_previous = kUnknown;  // the face's previous sample
       auto bound = [&](const Point& p) {
@@ -142,7 +149,7 @@ double bounding_diagonal(const Mesh& mesh) {
   return std::sqrt(d2);
 }
 
-SurfaceDistance surface_distance(const Mesh& mesh, const Mesh& reference, std::size_t samples) {
+SurfaceDistance surface_distance(const Mesh& mesh, const Mesh& reference, std::size_t samples, FarFaces* far) {
   if (samples == 0)
     samples = std::clamp<std::size_t>(4 * std::max(mesh.n_faces(), reference.n_faces()), 50000, 1000000);
   proto::Box box;
@@ -157,8 +164,9 @@ SurfaceDistance surface_distance(const Mesh& mesh, const Mesh& reference, std::s
   SurfaceDistance out;
   out.diagonal = bounding_diagonal(reference);
   const double scale = out.diagonal > 0 ? 1.0 / out.diagonal : 1.0;
-  const OneSided forward = one_sided(mesh, reference, to_reference, samples);
-  const OneSided backward = one_sided(reference, mesh, to_mesh, samples);
+  const double far_limit = far ? far->limit : 0.0;
+  const OneSided forward = one_sided(mesh, reference, to_reference, samples, far_limit, far ? &far->of_mesh : nullptr);
+  const OneSided backward = one_sided(reference, mesh, to_mesh, samples, far_limit, far ? &far->of_reference : nullptr);
   out.hausdorff_to_reference = forward.max * scale;
   out.rms_to_reference = forward.rms * scale;
   out.hausdorff_from_reference = backward.max * scale;

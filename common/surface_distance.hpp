@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include "common/mesh.hpp"
 
@@ -20,6 +21,17 @@ struct SurfaceDistance {
   std::size_t samples = 0;      // in both directions together
 };
 
+// The faces with a sample farther than `limit` (absolute) from the other surface, each once per
+// direction, with the face of the other mesh nearest to that sample: where two surfaces part.
+struct FarFaces {
+  double limit = 0;
+  struct Face {
+    Mesh::FaceHandle face;     // of the sampled mesh
+    Mesh::FaceHandle nearest;  // of the other mesh, nearest to the (first) far sample
+  };
+  std::vector<Face> of_mesh, of_reference;
+};
+
 // Each face gets k² samples (centroids of its k×k barycentric subdivision, each weighted by
 // area/k²), k chosen so a direction totals about `samples_per_direction`; every vertex is
 // also sampled for the maximum. 0 means 4 × the larger face count, clamped to [50k, 1M].
@@ -27,8 +39,10 @@ struct SurfaceDistance {
 // of the target e is below 1 is not sampled on its own: in face order, the running sum of those
 // shares picks one face (its centroid, weight area / e) each time it crosses an integer.
 // Nearest points are exact, from VoxelGrids over the other mesh (a fine one and coarser ones
-// for samples known to lie far away); non-finite points are skipped.
-SurfaceDistance surface_distance(const Mesh& mesh, const Mesh& reference, std::size_t samples_per_direction = 0);
+// for samples known to lie far away); non-finite points are skipped. Vertex samples name no face
+// in `far` (a vertex far off lies on a face whose other samples are far off too).
+SurfaceDistance surface_distance(const Mesh& mesh, const Mesh& reference, std::size_t samples_per_direction = 0,
+                                 FarFaces* far = nullptr);
 
 // Bounding-box diagonal of a mesh's (finite) vertices.
 double bounding_diagonal(const Mesh& mesh);

@@ -27,13 +27,15 @@ Decomposition decompose_checked(const geometry::Mesh& input, DecomposeOptions op
   Decomposition best;
   for (int round = 0;; ++round) {
     Decomposition d = decompose(input, options);
+    const auto check_start = std::chrono::steady_clock::now();
     auto verdict = check(d.stream, input, check_options.tolerance, options.stop);
+    const double check_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - check_start).count();
     if (verdict.stopped || (options.stop && options.stop->load())) throw DecomposeStopped();
     const auto& dist = verdict.distance;
     spdlog::info(
         "lossless rebuild of decomposition {}: Hausdorff {:.3f}%, RMS {:.4f}% of the diagonal; "
-        "{} vertices kept in the base mesh",
-        round + 1, 100 * dist.hausdorff, 100 * dist.rms, d.summary.kept_vertices);
+        "{} vertices kept in the base mesh; decomposed in {:.2f} s, checked in {:.2f} s",
+        round + 1, 100 * dist.hausdorff, 100 * dist.rms, d.summary.kept_vertices, d.summary.seconds, check_seconds);
     d.summary.lossless_hausdorff = dist.hausdorff;
     d.summary.lossless_rms = dist.rms;
     const bool better = !best.summary.lossless_hausdorff || dist.hausdorff < *best.summary.lossless_hausdorff;

@@ -1,5 +1,5 @@
 // Guards the surface distance metric: zero on identical meshes, the exact offset of parallel planes (near and far),
-// one-sidedness, determinism, the sampling budget, a reference of slivers.
+// one-sidedness, determinism, the sampling budget, a reference of slivers, the faces beyond a limit.
 #include "common/surface_distance.hpp"
 
 #include <gtest/gtest.h>
@@ -104,4 +104,39 @@ TEST(SurfaceDistance, SliverReferenceIsMeasured) {
   // sqrt(0.5) from (0.5, 0.5, 0.5), over the slivers' diagonal sqrt(3).
   const auto d_square = surface_distance(square(4, 0.5), slivers);
   EXPECT_NEAR(d_square.hausdorff_to_reference, std::sqrt(0.5) / std::sqrt(3.0), 1e-6);
+}
+
+TEST(SurfaceDistance, NamesTheFacesFartherThanALimit) {
+  const Mesh half = square(10, 0, true), full = square(10, 0);
+  meshcast::geometry::FarFaces far;
+  far.limit = 0.25;  // the full square's faces beyond x = 0.75 lie that far from the half
+  const auto d = surface_distance(half, full, 50000, &far);
+  EXPECT_GT(d.hausdorff_from_reference * d.diagonal, far.limit);
+  EXPECT_TRUE(far.of_mesh.empty());  // the half lies on the full square
+  std::vector<int> seen(full.n_faces(), 0);
+  for (const auto& f : far.of_reference) {
+    ++seen[f.face.idx()];
+    EXPECT_TRUE(f.nearest.is_valid() && std::size_t(f.nearest.idx()) < half.n_faces());
+  }
+  for (auto f : full.faces()) {
+    double lo = 1, hi = 0;
+    for (auto v : full.fv_range(f)) {
+      lo = std::min(lo, full.point(v)[0]);
+      hi = std::max(hi, full.point(v)[0]);
+    }
+    EXPECT_LE(seen[f.idx()], 1);  // each face once
+    // Every sample beyond the limit: listed; none: not listed.
+    if (lo >= 0.8) {
+      EXPECT_EQ(seen[f.idx()], 1) << "x from " << lo;
+    }
+    if (hi <= 0.7) {
+      EXPECT_EQ(seen[f.idx()], 0) << "x to " << hi;
+    }
+  }
+
+  meshcast::geometry::FarFaces swapped;
+  swapped.limit = 0.25;
+  surface_distance(full, half, 50000, &swapped);
+  EXPECT_EQ(swapped.of_mesh.size(), far.of_reference.size());
+  EXPECT_TRUE(swapped.of_reference.empty());
 }

@@ -128,7 +128,9 @@ TEST_F(PrepCli, WritesStreamAndSummary) {
     EXPECT_TRUE(summary.contains(key)) << key;
   EXPECT_EQ(summary["input_vertices"].get<std::size_t>(),
             summary["base_vertices"].get<std::size_t>() + summary["stream_vertices"].get<std::size_t>());
-  EXPECT_LE(summary["base_faces"].get<std::size_t>(), 600u);
+  // The base mesh grows past the size asked only by the vertices the check keeps in it (a
+  // vertex is two faces of a closed mesh).
+  EXPECT_LE(summary["base_faces"].get<std::size_t>(), 600u + 2 * summary["kept_vertices"].get<std::size_t>());
 
   const std::string bytes = slurp(out);
   const auto stream = meshcast::proto::decode_stream_file(
