@@ -5,7 +5,7 @@ add_executable(bench_server ${CMAKE_CURRENT_SOURCE_DIR}/server.cpp)
 target_link_libraries(bench_server PRIVATE meshcast_server)
 # bench_prep: decomposition speed beside plain ModQuadricT decimation, incl. a 1M-vertex Loop-subdivided mesh (issue 3).
 add_executable(bench_prep ${CMAKE_CURRENT_SOURCE_DIR}/prep.cpp)
-target_link_libraries(bench_prep PRIVATE meshcast_server)
+target_link_libraries(bench_prep PRIVATE meshcast_server meshcast_client)
 target_compile_definitions(bench_prep PRIVATE MESHCAST_TEST_DATA="${CMAKE_BINARY_DIR}/test-data")
 # bench_client: meshcast-client keeping up with meshcast-server at 100 Mbit/s on loopback, 1.66M vertices (issue 6).
 add_executable(bench_client ${CMAKE_CURRENT_SOURCE_DIR}/client.cpp)
