@@ -78,7 +78,7 @@ OrderCheck check_order(const proto::Stream& order, const proto::Quantizer& quant
     return out;
   }
   geometry::FarFaces far;
-  far.limit = tolerance * geometry::bounding_diagonal(input);
+  far.limit = tolerance;
   out.distance = geometry::surface_distance(*rebuilt, input, 0, &far);
   if (out.distance.hausdorff > tolerance) name_errors(far, *rebuilt, input, quantizer, out.keep);
   return out;

@@ -164,7 +164,7 @@ SurfaceDistance surface_distance(const Mesh& mesh, const Mesh& reference, std::s
   SurfaceDistance out;
   out.diagonal = bounding_diagonal(reference);
   const double scale = out.diagonal > 0 ? 1.0 / out.diagonal : 1.0;
-  const double far_limit = far ? far->limit : 0.0;
+  const double far_limit = far ? far->limit * out.diagonal : 0.0;
   const OneSided forward = one_sided(mesh, reference, to_reference, samples, far_limit, far ? &far->of_mesh : nullptr);
   const OneSided backward = one_sided(reference, mesh, to_mesh, samples, far_limit, far ? &far->of_reference : nullptr);
   out.hausdorff_to_reference = forward.max * scale;

@@ -21,10 +21,10 @@ struct SurfaceDistance {
   std::size_t samples = 0;      // in both directions together
 };
 
-// The faces with a sample farther than `limit` (absolute) from the other surface, each once per
-// direction, with the face of the other mesh nearest to that sample: where two surfaces part.
+// The faces with a sample farther than `limit` from the other surface, each once per direction,
+// with the face of the other mesh nearest to that sample: where two surfaces part.
 struct FarFaces {
-  double limit = 0;
+  double limit = 0;  // relative to the reference's diagonal, as SurfaceDistance's figures
   struct Face {
     Mesh::FaceHandle face;     // of the sampled mesh
     Mesh::FaceHandle nearest;  // of the other mesh, nearest to the (first) far sample

@@ -109,9 +109,10 @@ TEST(SurfaceDistance, SliverReferenceIsMeasured) {
 TEST(SurfaceDistance, NamesTheFacesFartherThanALimit) {
   const Mesh half = square(10, 0, true), full = square(10, 0);
   meshcast::geometry::FarFaces far;
-  far.limit = 0.25;  // the full square's faces beyond x = 0.75 lie that far from the half
+  // 0.25, as a share of the full square's diagonal: its faces beyond x = 0.75 lie that far from the half.
+  far.limit = 0.25 / std::sqrt(2.0);
   const auto d = surface_distance(half, full, 50000, &far);
-  EXPECT_GT(d.hausdorff_from_reference * d.diagonal, far.limit);
+  EXPECT_GT(d.hausdorff_from_reference, far.limit);
   EXPECT_TRUE(far.of_mesh.empty());  // the half lies on the full square
   std::vector<int> seen(full.n_faces(), 0);
   for (const auto& f : far.of_reference) {
@@ -135,7 +136,7 @@ TEST(SurfaceDistance, NamesTheFacesFartherThanALimit) {
   }
 
   meshcast::geometry::FarFaces swapped;
-  swapped.limit = 0.25;
+  swapped.limit = 0.25 / meshcast::geometry::bounding_diagonal(half);  // the same distance, 0.25
   surface_distance(full, half, 50000, &swapped);
   EXPECT_EQ(swapped.of_mesh.size(), far.of_reference.size());
   EXPECT_TRUE(swapped.of_reference.empty());
