@@ -1,7 +1,5 @@
 #include "common/mesh_io.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -13,6 +11,7 @@
 #include <vector>
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/IO/importer/ImporterT.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 
 namespace meshcast::geometry {
@@ -127,27 +126,24 @@ bool parse_long(std::string_view token, long long* value) {
   return end == s.c_str() + s.size() && !s.empty();
 }
 
-// OpenMesh's ascii OFF reader accepts truncated files and stale values silently, so the
-// structure is checked here first, one element per line (as every OFF writer does). It also
-// fails on comments, which CGAL's OFF writer puts before the header and between the blocks:
-// given `clean`, where the check goes through the whole file, *clean gets it without
-// comments and blank lines, for OpenMesh to read instead (it stays empty for the variants
-// left to OpenMesh).
-std::string validate_off(const std::string& text, Declared* declared, std::string* clean = nullptr) {
+// OpenMesh's ascii OFF reader accepts truncated files and stale values silently, fails on
+// comments (CGAL's OFF writer puts them before the header and between the blocks), and reads
+// a face's colour after its indices only under a COFF header (quint_tris.off has them under
+// OFF: it read 1 of its 20 faces). So the text variants are read here, one element per line as
+// every OFF writer does, into `poly` through OpenMesh's own importer (which separates and marks
+// non-manifold faces as its file reader does). Values after a vertex's three coordinates
+// (colour, normal, texture coordinates) and after a face's indices (colour) are skipped.
+// *parsed stays false for the variants left to OpenMesh (binary, 4OFF, nOFF).
+std::string read_text_off(const std::string& text, Declared* declared, PolyMesh* poly, bool* parsed) {
+  *parsed = false;
   Lines in(text);
   std::string_view line;
   std::size_t line_no = 0;
-  std::string kept;
   auto next_line = [&](std::vector<std::string_view>* toks) {
     while (in.next(&line)) {
       ++line_no;
       *toks = tokens(line);
-      if (toks->empty()) continue;
-      if (clean) {
-        for (std::size_t i = 0; i < toks->size(); ++i) kept.append(i ? " " : "").append((*toks)[i]);
-        kept.push_back('\n');
-      }
-      return true;
+      if (!toks->empty()) return true;
     }
     return false;
   };
@@ -155,8 +151,7 @@ std::string validate_off(const std::string& text, Declared* declared, std::strin
   if (!next_line(&toks)) return "empty file";
   const std::string magic = lower(toks[0]);
   if (magic.size() < 3 || magic.substr(magic.size() - 3) != "off") return "not an OFF file (no OFF header)";
-  if (magic != "off" && magic != "coff" && magic != "noff" && magic != "cnoff" && magic != "stoff")
-    return {};  // 4OFF, nOFF, ...: leave to OpenMesh
+  if (magic != "off" && magic != "coff" && magic != "noff" && magic != "cnoff" && magic != "stoff") return {};
   if (toks.size() > 1 && lower(toks[1]) == "binary") return {};
   std::vector<std::string_view> counts(toks.begin() + 1, toks.end());
   if (counts.empty()) {
@@ -168,16 +163,19 @@ std::string validate_off(const std::string& text, Declared* declared, std::strin
     return "line " + std::to_string(line_no) + ": bad vertex/face counts";
   declared->vertices = static_cast<std::size_t>(nv);
   declared->faces = static_cast<std::size_t>(nf);
+  OpenMesh::IO::ImporterT<PolyMesh> importer(*poly);
   for (long long v = 0; v < nv; ++v) {
     if (!next_line(&toks))
       return "file ends after " + std::to_string(v) + " of " + std::to_string(nv) + " vertices (truncated)";
-    double c[3];
+    OpenMesh::Vec3d c;
     if (toks.size() < 3 || !parse_double(toks[0], &c[0]) || !parse_double(toks[1], &c[1]) ||
         !parse_double(toks[2], &c[2]))
       return "line " + std::to_string(line_no) + ": vertex " + std::to_string(v) + " is not three numbers";
     if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]))
       return "line " + std::to_string(line_no) + ": vertex " + std::to_string(v) + " has a non-finite coordinate";
+    importer.add_vertex(c);
   }
+  OpenMesh::IO::BaseImporter::VHandles corners;
   for (long long f = 0; f < nf; ++f) {
     if (!next_line(&toks))
       return "file ends after " + std::to_string(f) + " of " + std::to_string(nf) + " faces (truncated)";
@@ -187,6 +185,7 @@ std::string validate_off(const std::string& text, Declared* declared, std::strin
     if (static_cast<long long>(toks.size()) < k + 1)
       return "line " + std::to_string(line_no) + ": face " + std::to_string(f) + " lists fewer than " +
              std::to_string(k) + " vertices (truncated)";
+    corners.clear();
     for (long long i = 1; i <= k; ++i) {
       long long idx = 0;
       if (!parse_long(toks[static_cast<std::size_t>(i)], &idx))
@@ -194,25 +193,12 @@ std::string validate_off(const std::string& text, Declared* declared, std::strin
       if (idx < 0 || idx >= nv)
         return "line " + std::to_string(line_no) + ": face " + std::to_string(f) + " references vertex " +
                std::to_string(idx) + " but the file has " + std::to_string(nv) + " vertices";
+      corners.push_back(PolyMesh::VertexHandle(static_cast<int>(idx)));
     }
+    importer.add_face(corners);
   }
-  if (clean) *clean = std::move(kept);
+  *parsed = true;
   return {};
-}
-
-// OpenMesh reads an OFF file's header flags (COFF: colours, ...) only from a file, not from a
-// stream: the cleaned text goes through a temporary file of its own.
-bool read_clean_off(PolyMesh& poly, const std::string& clean, OpenMesh::IO::Options& options) {
-  std::string path = (std::filesystem::temp_directory_path() / "meshcast-read-XXXXXX.off").string();
-  const int fd = ::mkstemps(path.data(), 4);  // a unique name, created for us
-  if (fd < 0) return false;
-  ::close(fd);
-  std::ofstream out(path, std::ios::binary);
-  out.write(clean.data(), static_cast<std::streamsize>(clean.size()));
-  out.close();  // flushed before the check: a failed flush fails it too
-  const bool read = !out.fail() && OpenMesh::IO::read_mesh(poly, path, options);
-  ::unlink(path.c_str());
-  return read;
 }
 
 // PLY declares its element counts in the header.
@@ -301,26 +287,23 @@ MeshLoad read_mesh(const std::string& path) {
   if (text.empty()) return fail("empty file");
 
   Declared declared;
-  std::string clean_off;  // only for a file with comments, which OpenMesh's reader cannot skip
-  if (*format == MeshFormat::off) {
-    const bool commented = text.find('#') != std::string::npos;
-    if (auto why = validate_off(text, &declared, commented ? &clean_off : nullptr); !why.empty()) return fail(why);
-  } else if (*format == MeshFormat::ply) {
-    declared = ply_declared(text);
-  } else if (*format == MeshFormat::obj) {
-    declared = obj_declared(text);
-  }
-  text.clear();
-  text.shrink_to_fit();
-
   PolyMesh poly;
   std::size_t invalid_index = 0, repeated_index = 0;
   {
-    OmerrCapture capture;
+    OmerrCapture capture;  // OpenMesh's importer complains here of the faces it skips or separates
+    bool parsed = false;
+    if (*format == MeshFormat::off) {
+      if (auto why = read_text_off(text, &declared, &poly, &parsed); !why.empty()) return fail(why);
+    } else if (*format == MeshFormat::ply) {
+      declared = ply_declared(text);
+    } else if (*format == MeshFormat::obj) {
+      declared = obj_declared(text);
+    }
+    text.clear();
+    text.shrink_to_fit();
     OpenMesh::IO::Options options;
-    const bool read =
-        clean_off.empty() ? OpenMesh::IO::read_mesh(poly, path, options) : read_clean_off(poly, clean_off, options);
-    if (!read) return fail("not a readable " + lower(extension(*format)) + " file");
+    if (!parsed && !OpenMesh::IO::read_mesh(poly, path, options))
+      return fail("not a readable " + lower(extension(*format)) + " file");
     invalid_index = capture.count("invalid vertex index");
     repeated_index = capture.count("equal vertices");
   }

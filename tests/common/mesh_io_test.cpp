@@ -32,30 +32,48 @@ TEST_F(MeshIo, ReadsAValidOff) {
 }
 
 // CGAL's OFF writer puts a commented block before the header and comments between the
-// blocks, which OpenMesh's reader cannot skip: such files read as any other, and the cleaned
-// copy they go through leaves nothing behind.
+// blocks, which OpenMesh's reader cannot skip: such files read as any other, in memory (a
+// daemon may have no writable temporary directory).
 TEST_F(MeshIo, ReadsOffWithComments) {
-  // The cleaned copy goes to the temporary directory: this test's own (each test is a process
-  // of its own), so that what it leaves behind shows whatever else runs beside it.
-  const fs::path tmp = dir_ / "tmp";
-  fs::create_directory(tmp);
-  ASSERT_EQ(::setenv("TMPDIR", tmp.c_str(), 1), 0);
+  ASSERT_EQ(::setenv("TMPDIR", (dir_ / "missing").c_str(), 1), 0);
   const auto load = meshcast::geometry::read_mesh(
       write("cgal.off",
             "# Output of a CGAL tool\n#CBP\n# polyhedral_surface 0\n# ENDCBP\n\nOFF\n4 2 0\n\n# 4 vertices\n"
             "# ------------------------------------------\n\n0 0 0\n1 0 0 # a comment\n0 1 0\n1 1 0\n\n"
             "# 2 facets\n# ------------------------------------------\n3 0 1 2\n3 1 3 2\n\n# End of OFF #\n"));
+  ::unsetenv("TMPDIR");
   ASSERT_TRUE(load.ok()) << load.error;
   EXPECT_EQ(load.mesh.n_vertices(), 4u);
   EXPECT_EQ(load.mesh.n_faces(), 2u);
   EXPECT_EQ(load.mesh.point(Mesh::VertexHandle(1)), meshcast::geometry::Point(1, 0, 0));
-  // A coloured OFF with comments after the colours: the header's flags still reach OpenMesh.
+  // A coloured OFF with comments after the colours.
   const auto coloured = meshcast::geometry::read_mesh(
       write("coff.off", "# colours\nCOFF\n3 1 0\n0 0 0 0.9 0 0 #red\n1 0 0 0 0.9 0 #green\n0 1 0 0 0 0.9\n3 0 1 2\n"));
   ASSERT_TRUE(coloured.ok()) << coloured.error;
   EXPECT_EQ(coloured.mesh.n_faces(), 1u);
-  EXPECT_TRUE(fs::is_empty(tmp));
-  ::unsetenv("TMPDIR");
+}
+
+// libcgal-demo's quint_tris.off gives each face a colour after its indices under a plain OFF
+// header; OpenMesh's reader took the colour for the next face and read 1 face of 20. Values
+// after a vertex's coordinates (NOFF's normals) are skipped the same way.
+TEST_F(MeshIo, ReadsValuesAfterTheIndicesAndCoordinates) {
+  const auto load = meshcast::geometry::read_mesh(
+      write("colours.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2 .7 0 0\n3 1 3 2 0 .7 0\n"));
+  ASSERT_TRUE(load.ok()) << load.error;
+  EXPECT_EQ(load.mesh.n_faces(), 2u);
+  const auto normals = meshcast::geometry::read_mesh(
+      write("normals.off", "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n"));
+  ASSERT_TRUE(normals.ok()) << normals.error;
+  EXPECT_EQ(normals.mesh.point(Mesh::VertexHandle(2)), meshcast::geometry::Point(0, 1, 0));
+}
+
+// A face that names a vertex twice is no triangle: dropped and counted, the rest read.
+TEST_F(MeshIo, DropsFacesWithARepeatedVertex) {
+  const auto load = meshcast::geometry::read_mesh(
+      write("repeat.off", "OFF\n4 3 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2\n3 1 1 2\n"));
+  ASSERT_TRUE(load.ok()) << load.error;
+  EXPECT_EQ(load.mesh.n_faces(), 2u);
+  EXPECT_EQ(load.dropped_degenerate, 1u);
 }
 
 TEST_F(MeshIo, TriangulatesPolygons) {
