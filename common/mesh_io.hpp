@@ -1,4 +1,4 @@
-// Mesh files in and out: OFF, OBJ, PLY and STL through OpenMesh IO.
+// Mesh files in and out: OFF, OBJ, PLY and STL, read by common/mesh_formats and written by OpenMesh IO.
 // Reading validates (truncation, bad indices, NaN, non-manifold faces) and cleans up; writing is plain.
 #pragma once
 

@@ -1,0 +1,140 @@
+// STL, binary (80-byte header, a count, 50 bytes a triangle) or text ("solid ... facet
+// normal ... outer loop, vertex x y z three times, endloop endfacet ... endsolid", one solid
+// or several). STL
+// repeats a corner in every triangle that has it: corners at the same position become one vertex.
+#include <bit>
+#include <cstring>
+#include <string>
+#include <unordered_map>
+
+#include "common/mesh_formats/polygon_soup.hpp"
+#include "common/mesh_formats/text_tokens.hpp"
+
+namespace meshcast::geometry {
+
+namespace {
+
+struct PointBits {
+  std::size_t operator()(const Point& p) const {
+    std::size_t h = 0;
+    for (int a = 0; a < 3; ++a) h = (h ^ std::bit_cast<std::uint64_t>(p[a] + 0.0)) * 0x9E3779B97F4A7C15ull;
+    return h;
+  }
+};
+
+// Gives each distinct position one index.
+class Welder {
+ public:
+  explicit Welder(PolygonSoup* soup) : soup_(soup) {}
+  std::int64_t index(const Point& p) {
+    const auto [it, added] = index_.try_emplace(p, static_cast<std::int64_t>(soup_->points.size()));
+    if (added) soup_->points.push_back(p);
+    return it->second;
+  }
+
+ private:
+  PolygonSoup* soup_;
+  std::unordered_map<Point, std::int64_t, PointBits> index_;
+};
+
+float float_at(std::string_view bytes, std::size_t offset) {
+  static_assert(std::endian::native == std::endian::little, "STL is little-endian");
+  float f;
+  std::memcpy(&f, bytes.data() + offset, sizeof f);
+  return f;
+}
+
+std::string read_binary(std::string_view bytes, PolygonSoup* soup) {
+  std::uint32_t count;
+  std::memcpy(&count, bytes.data() + 80, sizeof count);
+  const std::uint64_t expected = 84 + 50 * std::uint64_t{count};
+  if (bytes.size() < expected)
+    return "binary STL declares " + std::to_string(count) + " triangles in " + std::to_string(expected) +
+           " bytes, but the file has " + std::to_string(bytes.size()) + " (truncated)";
+  Welder welder(soup);
+  std::vector<std::int64_t> triangle(3);
+  for (std::uint32_t t = 0; t < count; ++t) {
+    const std::size_t base = 84 + 50 * std::size_t{t} + 12;  // past the facet normal
+    for (int c = 0; c < 3; ++c)
+      triangle[c] = welder.index(Point(float_at(bytes, base + 12 * c), float_at(bytes, base + 12 * c + 4),
+                                       float_at(bytes, base + 12 * c + 8)));
+    soup->add_polygon(triangle);
+  }
+  return {};
+}
+
+std::string read_text(std::string_view bytes, PolygonSoup* soup) {
+  text::Lines in(bytes);
+  std::string_view line;
+  std::vector<std::string_view> toks;
+  std::size_t next = 0;  // the next token of toks
+  bool ended = false;
+  auto token = [&](std::string_view* out) {
+    while (next == toks.size()) {
+      if (!in.next(&line)) return !(ended = true);
+      toks = text::tokens(line, '\0');
+      next = 0;
+    }
+    *out = toks[next++];
+    return true;
+  };
+  auto expect = [&](std::string_view word) {
+    std::string_view t;
+    return token(&t) && text::lower(t) == word;
+  };
+  // Running out of text is truncation, whatever was expected next.
+  auto fail = [&](const std::string& what) {
+    return ended ? std::string("file ends inside the solid (truncated)")
+                 : "line " + std::to_string(in.number()) + ": " + what;
+  };
+  std::string_view t;
+  if (!token(&t) || text::lower(t) != "solid") return "not an STL file (no 'solid' and not binary)";
+  next = toks.size();  // the solid's name runs to the end of its line
+  Welder welder(soup);
+  std::vector<std::int64_t> triangle(3);
+  for (;;) {
+    if (!token(&t)) return fail("");
+    const std::string word = text::lower(t);
+    if (word == "endsolid") {
+      // Some files hold several solids, one after another: one soup.
+      next = toks.size();
+      if (!token(&t)) return {};
+      if (text::lower(t) != "solid") return fail("expected solid after endsolid, found '" + std::string(t) + "'");
+      next = toks.size();
+      continue;
+    }
+    if (word != "facet") return fail("expected facet or endsolid, found '" + std::string(t) + "'");
+    if (!expect("normal")) return fail("facet without a normal");
+    for (int k = 0; k < 3; ++k)
+      if (!token(&t)) return fail("");
+    if (!expect("outer") || !expect("loop")) return fail("facet without an outer loop");
+    for (int c = 0; c < 3; ++c) {
+      if (!expect("vertex")) return fail("a facet's loop must have three vertices");
+      std::string_view x, y, z;
+      Point p;
+      if (!token(&x) || !token(&y) || !token(&z) || !text::parse_point(x, y, z, &p))
+        return fail("vertex is not three numbers");
+      triangle[c] = welder.index(p);
+    }
+    if (!expect("endloop") || !expect("endfacet")) return fail("a facet's loop must have three vertices");
+    soup->add_polygon(triangle);
+  }
+}
+
+// Binary files may begin with "solid" too: a file whose size matches its triangle count is binary.
+bool is_binary(std::string_view bytes) {
+  if (bytes.size() < 84) return false;
+  std::uint32_t count;
+  std::memcpy(&count, bytes.data() + 80, sizeof count);
+  if (bytes.size() == 84 + 50 * std::uint64_t{count}) return true;
+  const auto first = text::tokens(bytes.substr(0, bytes.find('\n')), '\0');
+  return first.empty() || text::lower(first[0]) != "solid";
+}
+
+}  // namespace
+
+std::string read_stl(std::string_view bytes, PolygonSoup* soup) {
+  return is_binary(bytes) ? read_binary(bytes, soup) : read_text(bytes, soup);
+}
+
+}  // namespace meshcast::geometry
