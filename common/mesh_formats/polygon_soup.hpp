@@ -1,5 +1,5 @@
 // The four mesh file formats, parsed by meshcast itself: OpenMesh's readers crash on
-// malformed PLY headers, loop on broken STL and misread OFF face colours (fuzz_mesh_file).
+// malformed PLY headers, flood the log on broken STL and misread OFF face colours (fuzz_mesh_file).
 // Each reader turns a file's bytes into a polygon soup or one line naming what is wrong;
 // common/mesh_io builds and checks the mesh from the soup.
 #pragma once

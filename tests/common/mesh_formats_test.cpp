@@ -125,7 +125,7 @@ TEST(MeshFormats, StlBinaryAndTextWeldCorners) {
   expect_square(soup);
   EXPECT_NE(meshcast::geometry::read_stl(binary.substr(0, binary.size() - 1), &soup).find("truncated"),
             std::string::npos);
-  // OpenMesh's reader looped on text like this, printing "Unsupported keyword" without end.
+  // Garbage inside a facet: one clear error (OpenMesh read such a file as one with no faces).
   EXPECT_NE(meshcast::geometry::read_stl("solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
                                          "\x01\x02 junk\n",
                                          &soup)
