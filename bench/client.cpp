@@ -2,7 +2,8 @@
 // model (armadillo.off, Loop-subdivided 3x, prepared once and cached); meshcast-client must
 // keep up: no queue drops, no kernel drops, time to complete within 10% of the cycle time.
 // Beside it, in the same run, the baseline: the same client with a region of interest that
-// discards every vertex, i.e. the socket, session and queue without the engine.
+// discards every vertex, i.e. the socket, session and queue without the engine; and the
+// client with --early in-turn (it tunes in wherever the cycle is, as the default one does).
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -165,6 +166,8 @@ int main(int argc, char** argv) {
   // Baseline: everything but the engine (every vertex falls outside the region).
   results.push_back(run_client(bin, work, "baseline", {"--roi", "sphere:1e30,1e30,1e30,1"}, timeout_s));
   results.push_back(run_client(bin, work, "client", {}, timeout_s));
+  // The same client inserting what came before the base mesh in turn (--early in-turn).
+  results.push_back(run_client(bin, work, "in-turn", {"--early", "in-turn"}, timeout_s));
   server.stop();
 
   std::printf(

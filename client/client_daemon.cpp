@@ -18,6 +18,7 @@
 #include <spdlog/spdlog.h>
 
 #include "client/bounded_queue.hpp"
+#include "client/early_option.hpp"
 #include "client/rebuilder.hpp"
 #include "client/receiver.hpp"
 #include "client/session.hpp"
@@ -428,7 +429,7 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
                "meshcast-client"};
   app.get_formatter()->column_width(36);
   std::string group, format = "ply", snapshot_every, status_every = "1s", exit_when, timeout, roi, buffer = "64M",
-                     rcvbuf = "8M";
+                     rcvbuf = "8M", early = "with-base";
   ClientOptions o;
   app.add_option("--group", group, "multicast group, 239.255.0.1:5000 or [ff15::1]:5000")
       ->required()
@@ -456,6 +457,7 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
   app.add_option("--buffer", buffer, "memory for packets that arrive before the base mesh (default 64M)")
       ->check(common::size_validator())
       ->type_name("SIZE");
+  add_early_option(app, early);
   app.add_option("--rcvbuf", rcvbuf, "socket receive buffer (default 8M)")
       ->check(common::size_validator())
       ->type_name("SIZE");
@@ -492,6 +494,7 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
   if (!timeout.empty()) o.timeout = common::parse_duration(timeout);
   if (!roi.empty()) o.roi = parse_roi(roi);
   o.buffer_bytes = *common::parse_size(buffer);
+  o.early = parse_early(early);
   const auto rcv = *common::parse_size(rcvbuf);
   if (rcv > (1u << 30)) throw UsageError("--rcvbuf is at most 1G");
   o.rcvbuf = static_cast<int>(rcv);
@@ -538,6 +541,7 @@ int run_client(const ClientOptions& options) {
   WorkQueue queue(options.queue);
   SessionOptions session_options;
   session_options.buffer_bytes = options.buffer_bytes;
+  session_options.early = options.early;
   if (options.verify_key) {
     session_options.verifier = std::make_shared<const common::Verifier>(*options.verify_key);
     spdlog::info("verifying signatures with Ed25519 key {} (fingerprint {}); unsigned and forged datagrams are dropped",

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "client/region_of_interest.hpp"
+#include "client/session.hpp"
 #include "common/mesh_io.hpp"
 #include "common/multicast.hpp"
 #include "common/signing.hpp"
@@ -37,6 +38,7 @@ struct ClientOptions {
   std::optional<std::chrono::microseconds> timeout;
   std::optional<RegionOfInterest> roi;
   std::size_t buffer_bytes = 64u << 20;
+  EarlyPackets early = EarlyPackets::with_base;  // --early
   int rcvbuf = 8 << 20;
   std::size_t queue = 16384;
   std::string log_level = "info";

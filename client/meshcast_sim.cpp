@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "client/early_option.hpp"
 #include "client/lossless_check.hpp"
 #include "client/loss_model.hpp"
 #include "client/rebuilder.hpp"
@@ -45,6 +46,7 @@ struct Options {
   std::uint32_t cycles = 1;
   std::size_t vertices = 0;
   bool lossless_base = false;
+  std::string early = "with-base";
   std::string order = "stream";
   std::string out;
   std::string reference;
@@ -102,6 +104,7 @@ int run(const Options& o) {
   const auto rate = common::parse_rate(o.rate);
   std::optional<common::SigningKey> sign_key;
   client::SessionOptions session_options;
+  session_options.early = client::parse_early(o.early);
   try {
     if (!o.sign_key.empty()) sign_key = common::load_signing_key(o.sign_key);
     if (!o.verify_key.empty())
@@ -135,6 +138,8 @@ int run(const Options& o) {
     if (applied.base_ready) sent_to_base = sent;
     if (applied.complete) sent_to_complete = sent;
   }
+  // Listening ends: what came early and waits for its turn is inserted now.
+  rebuilder.apply(session.release_held(), session.announce());
 
   const auto* engine = rebuilder.engine();
   const auto inserted = engine ? engine->stats().inserted : 0;
@@ -230,6 +235,7 @@ int main(int argc, char** argv) {
       ->type_name("N");
   app.add_flag("--lossless-base", o.lossless_base,
                "spare ANNOUNCE and BASE datagrams from the loss: isolates the effect of lost vertices");
+  client::add_early_option(app, o.early);
   app.add_option("--order", o.order, "vertex order: stream, or random (a seeded permutation)")
       ->check(CLI::IsMember({"stream", "random"}))
       ->type_name("stream|random");

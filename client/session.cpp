@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <utility>
 
 #include "proto/base_blob.hpp"
@@ -76,6 +77,13 @@ std::uint64_t Session::vertices_received() const { return current_ ? current_->v
 std::uint32_t Session::base_fragments_received() const {
   if (!current_) return 0;
   return state_ == SessionState::base ? current_->fragments_held : current_->announce.base_fragments;
+}
+
+Event Session::release_held() {
+  Event event;
+  event.verdict = Verdict::accepted;
+  if (current_ && state_ != SessionState::base) release_early(UINT64_MAX, event);
+  return event;
 }
 
 Event Session::push(std::span<const std::uint8_t> datagram) {
@@ -209,11 +217,13 @@ Session::Outcome Session::handle_current(const proto::Header& header, std::span<
                                          Event& event) {
   if (header.sequence >= current_->announce.packets_per_cycle)
     return {Verdict::invalid, Error::index_out_of_range, true};
+  // Early packets whose turn has come go before this datagram's own vertices.
+  if (state_ != SessionState::base) come_round(header.sequence, event);
   Outcome outcome;
   switch (header.type) {
     case proto::PacketType::announce: outcome = on_announce(payload); break;
-    case proto::PacketType::base: outcome = on_base(payload, event); break;
-    case proto::PacketType::vertices: outcome = on_vertices(payload, event); break;
+    case proto::PacketType::base: outcome = on_base(payload, header.sequence, event); break;
+    case proto::PacketType::vertices: outcome = on_vertices(payload, header.sequence, event); break;
     default: return {Verdict::invalid, Error::bad_type};
   }
   if (outcome.verdict != Verdict::invalid) track_sequence(header.sequence);
@@ -237,6 +247,34 @@ bool Session::holds_already(const proto::Header& header, std::span<const std::ui
   return false;
 }
 
+// The broadcast has come round to `sequence`: the early packets sent at or before it (counted
+// from the base mesh) have their turn. A datagram a little behind the last is late, not a
+// cycle ahead.
+void Session::come_round(std::uint32_t sequence, Event& event) {
+  detail::SessionProgress& c = *current_;
+  if (c.early_released == c.early.size()) return;
+  const std::uint32_t cycle = c.announce.packets_per_cycle;
+  const std::uint32_t delta = (sequence + cycle - c.turn_last) % cycle;
+  if (cycle > 2 * kReorderWindow && delta > cycle - kReorderWindow) return;
+  c.turn += delta;
+  c.turn_last = sequence;
+  release_early(c.turn, event);
+}
+
+// Hands out the early packets due at most `up_to` positions after the base mesh, in turn.
+void Session::release_early(std::uint64_t up_to, Event& event) {
+  detail::SessionProgress& c = *current_;
+  for (; c.early_released < c.early.size() && c.early[c.early_released].due <= up_to; ++c.early_released) {
+    auto& packet = c.early[c.early_released].packet;
+    buffered_bytes_ -= packet_cost(packet);
+    event.vertices.push_back(std::move(packet));
+  }
+  if (c.early_released == c.early.size()) {
+    std::vector<detail::EarlyPacket>().swap(c.early);
+    c.early_released = 0;
+  }
+}
+
 void Session::track_sequence(std::uint32_t sequence) {
   const std::uint32_t cycle = current_->announce.packets_per_cycle;
   auto& last = current_->last_sequence;
@@ -258,7 +296,7 @@ Session::Outcome Session::on_announce(std::span<const std::uint8_t> payload) {
   return {Verdict::accepted};
 }
 
-Session::Outcome Session::on_base(std::span<const std::uint8_t> payload, Event& event) {
+Session::Outcome Session::on_base(std::span<const std::uint8_t> payload, std::uint32_t sequence, Event& event) {
   auto decoded = proto::decode_base_fragment(payload);
   if (!decoded) return {Verdict::invalid, decoded.error()};
   const proto::BaseFragment& f = *decoded;
@@ -286,7 +324,7 @@ Session::Outcome Session::on_base(std::span<const std::uint8_t> payload, Event& 
   std::copy(f.bytes.begin(), f.bytes.end(), c.blob.begin() + f.offset);
   c.have_fragment[f.index] = true;
   if (++c.fragments_held < f.count) return {Verdict::accepted};
-  return assemble(event);
+  return assemble(sequence, event);
 }
 
 // Whether f has the announced layout and agrees with the fragments held.
@@ -313,7 +351,7 @@ bool Session::fragment_held(const proto::BaseFragment& f) const {
   return state_ != SessionState::base || current_->have_fragment[f.index];
 }
 
-Session::Outcome Session::assemble(Event& event) {
+Session::Outcome Session::assemble(std::uint32_t sequence, Event& event) {
   detail::SessionProgress& c = *current_;
   const proto::Announce& a = c.announce;
   Outcome failure{Verdict::invalid, Error::bad_crc, true};
@@ -324,9 +362,15 @@ Session::Outcome Session::assemble(Event& event) {
       event.base = std::move(base).value();
       state_ = SessionState::building;
       std::vector<std::uint8_t>().swap(c.blob);
-      for (auto& packet : c.early) event.vertices.push_back(std::move(packet));
-      std::vector<proto::VertexPacket>().swap(c.early);
-      buffered_bytes_ = 0;
+      if (options_.early == EarlyPackets::in_turn) {
+        // Each is due when the broadcast, going on from here, comes round to where it was sent.
+        for (auto& e : c.early) e.due = (e.sequence + a.packets_per_cycle - sequence) % a.packets_per_cycle;
+        std::stable_sort(c.early.begin(), c.early.end(), [](const auto& l, const auto& r) { return l.due < r.due; });
+        c.turn_last = sequence;
+        c.turn = 0;
+      } else {
+        release_early(UINT64_MAX, event);  // due 0 each: all now, in the order they came
+      }
       finish_if_complete(event);
       return {Verdict::accepted};
     }
@@ -346,7 +390,7 @@ void Session::reset_fragments() {
   c.fragment_mismatches = 0;
 }
 
-Session::Outcome Session::on_vertices(std::span<const std::uint8_t> payload, Event& event) {
+Session::Outcome Session::on_vertices(std::span<const std::uint8_t> payload, std::uint32_t sequence, Event& event) {
   auto decoded = proto::decode_vertex_packet(payload);
   if (!decoded) return {Verdict::invalid, decoded.error()};
   const proto::VertexPacket& p = *decoded;
@@ -357,7 +401,7 @@ Session::Outcome Session::on_vertices(std::span<const std::uint8_t> payload, Eve
     if (buffered_bytes() + c.blob.capacity() + cost > options_.buffer_bytes) return {Verdict::dropped};
     mark(p);
     buffered_bytes_ += cost;
-    c.early.push_back(std::move(decoded).value());
+    c.early.push_back({sequence, 0, std::move(decoded).value()});
     return {Verdict::accepted};
   }
   mark(p);
@@ -389,8 +433,11 @@ void Session::mark(const proto::VertexPacket& packet) {
   c.vertices_held += packet.vertices.size();
 }
 
+// Complete once every packet is held; early ones still waiting for their turn (in_turn)
+// come after this datagram's own, as they would have in the broadcast.
 void Session::finish_if_complete(Event& event) {
   if (state_ == SessionState::building && current_->packets_held == current_->announce.vertex_packets) {
+    release_early(UINT64_MAX, event);
     state_ = SessionState::complete;
     event.complete = true;
   }

@@ -47,8 +47,22 @@ struct Event {
   bool complete = false;                       // every vertex packet of the session is now delivered
 };
 
+// When the vertex packets that came before the base mesh are handed out.
+enum class EarlyPackets {
+  with_base,  // all at once, with the base mesh, in the order they came
+  // Each when the broadcast comes round again to where it was sent: a client that tuned in
+  // mid-cycle then inserts in the carousel's own order, as one that tuned in at a base mesh
+  // does (j = 1: stream order). Packets that came early are the tail of the cycle, the finest
+  // vertices, and inserted first they cost quality and time: armadillo x Loop^3 tuned in at
+  // half a cycle rebuilds to Hausdorff 1.55% and RMS 0.057% of the diagonal with_base, to
+  // 0.73% and 0.011% in_turn, flip for flip as tuned in at the cycle's start (7% fewer flips,
+  // 117 folds repaired instead of 759; 77k insertions/s against 72-75k).
+  in_turn,
+};
+
 struct SessionOptions {
   std::size_t buffer_bytes = 64u << 20;  // cap on packets held before they can be used
+  EarlyPackets early = EarlyPackets::with_base;
   // A new session takes over after this many of its datagrams (the first being its
   // announcement) arrive with none of the current session in between, or two of its
   // announcements do: a restarted server wins at once, an interleaved stranger never does.
@@ -77,6 +91,11 @@ struct SessionCounters {
 };
 
 namespace detail {
+struct EarlyPacket {
+  std::uint32_t sequence = 0;  // its cycle position
+  std::uint32_t due = 0;       // in_turn: positions the broadcast goes on after the base mesh before it comes round
+  proto::VertexPacket packet;
+};
 // One adopted session's collection state (outside Session so std::optional sees it
 // complete: clang rejects optional of a nested class with member initializers).
 struct SessionProgress {
@@ -91,7 +110,10 @@ struct SessionProgress {
   std::vector<bool> have_packet;
   std::uint32_t packets_held = 0;
   std::uint64_t vertices_held = 0;
-  std::vector<proto::VertexPacket> early;  // vertex packets waiting for the base mesh
+  std::vector<EarlyPacket> early;  // vertex packets waiting for the base mesh (in_turn: for their turn)
+  std::size_t early_released = 0;  // in_turn: early[0, early_released) are handed out, in order of `due`
+  std::uint32_t turn_last = 0;     // in_turn: the last cycle position seen since the base mesh
+  std::uint64_t turn = 0;          // in_turn: positions the broadcast has gone on since the base mesh
   std::optional<std::uint32_t> last_sequence;
 };
 struct PendingDatagram {
@@ -107,6 +129,9 @@ class Session {
   explicit Session(SessionOptions options = {});
 
   Event push(std::span<const std::uint8_t> datagram);
+  // in_turn: every early packet still waiting for its turn, for a listener that stops before
+  // the broadcast comes round to them (meshcast-sim's last cycle). Empty with_base.
+  Event release_held();
 
   SessionState state() const { return state_; }
   std::optional<std::uint64_t> session_id() const;
@@ -132,13 +157,15 @@ class Session {
                           std::span<const std::uint8_t> datagram, Event& event);
   void adopt(std::uint64_t id, const proto::Announce& announce, Event& event);
   Outcome on_announce(std::span<const std::uint8_t> payload);
-  Outcome on_base(std::span<const std::uint8_t> payload, Event& event);
-  Outcome on_vertices(std::span<const std::uint8_t> payload, Event& event);
+  Outcome on_base(std::span<const std::uint8_t> payload, std::uint32_t sequence, Event& event);
+  Outcome on_vertices(std::span<const std::uint8_t> payload, std::uint32_t sequence, Event& event);
   bool holds_already(const proto::Header& header, std::span<const std::uint8_t> payload) const;
   bool fragment_fits(const proto::BaseFragment& fragment) const;
   bool fragment_held(const proto::BaseFragment& fragment) const;
   Outcome check_vertices(const proto::VertexPacket& packet) const;
-  Outcome assemble(Event& event);
+  Outcome assemble(std::uint32_t sequence, Event& event);
+  void come_round(std::uint32_t sequence, Event& event);
+  void release_early(std::uint64_t up_to, Event& event);
   void reset_fragments();
   void mark(const proto::VertexPacket& packet);
   void finish_if_complete(Event& event);

@@ -150,6 +150,81 @@ TEST(SessionTest, TuneInMidCycleKeepsEarlyPacketsAndCompletesWithinOneCycle) {
   EXPECT_EQ(session.buffered_bytes(), 0u);
 }
 
+// The vertex packets in the order a session hands them out, over `cycles` cycles of `b`
+// from cycle position `start`.
+std::vector<std::uint32_t> delivery_order(Session& session, const Broadcast& b, std::size_t start, std::size_t cycles) {
+  std::vector<std::uint32_t> order;
+  for (std::size_t i = 0; i < cycles * b.cycle.size() && session.state() != SessionState::complete; ++i)
+    for (const auto& p : session.push(b.cycle[(start + i) % b.cycle.size()]).vertices) order.push_back(p.packet_index);
+  return order;
+}
+
+// The vertex packets of one cycle in the order they are sent, from cycle position `from` on.
+std::vector<std::uint32_t> carousel_order(const Broadcast& b, std::size_t from) {
+  std::vector<std::uint32_t> order;
+  for (std::size_t i = 0; i < b.cycle.size(); ++i) {
+    const std::size_t at = (from + i) % b.cycle.size();
+    if (b.types[at] != proto::PacketType::vertices) continue;
+    order.push_back(proto::decode_vertex_packet(proto::unframe(b.cycle[at])->payload)->packet_index);
+  }
+  return order;
+}
+
+// in_turn: a client that tuned in mid-cycle inserts in the carousel's order from the base
+// mesh it completed at, the early packets when the broadcast comes round to them; with_base
+// hands them out first. j = 1: stream order, as for a client that tuned in at the base.
+TEST(SessionTest, InTurnHandsOutEarlyPacketsInTheCarouselsOrder) {
+  const auto stream = make_stream(12, 900, 100, 2);
+  for (std::uint32_t j : {1u, 3u}) {
+    const auto b = make_broadcast(stream, j, 7);
+    const std::uint32_t fragments = b.packets.announce.base_fragments;
+    const std::size_t start = 1 + fragments + 4;  // inside the first sub-sequence
+    SessionOptions options;
+    options.early = EarlyPackets::in_turn;
+    Session in_turn(options), with_base;
+    const auto turned = delivery_order(in_turn, b, start, 2);
+    EXPECT_EQ(in_turn.state(), SessionState::complete) << "j " << j;
+    EXPECT_EQ(in_turn.buffered_bytes(), 0u);
+    // The base mesh completes with the last fragment of the first B after the tune-in.
+    std::size_t at = start;
+    while (b.types[at % b.cycle.size()] != proto::PacketType::base) ++at;
+    const auto expected = carousel_order(b, at + fragments - 1);
+    EXPECT_EQ(turned, expected) << "j " << j;
+    if (j == 1) {
+      std::vector<std::uint32_t> stream_order(turned.size());
+      for (std::uint32_t i = 0; i < stream_order.size(); ++i) stream_order[i] = i;
+      EXPECT_EQ(turned, stream_order);
+    }
+    const auto first = delivery_order(with_base, b, start, 2);
+    ASSERT_EQ(first.size(), turned.size());
+    EXPECT_NE(first, turned) << "with_base hands the early packets out first";
+    EXPECT_EQ(std::set<std::uint32_t>(first.begin(), first.end()),
+              std::set<std::uint32_t>(turned.begin(), turned.end()));
+  }
+}
+
+// A listener that stops before the broadcast comes round takes the rest with release_held.
+TEST(SessionTest, ReleaseHeldHandsOutWhatStillWaits) {
+  const auto stream = make_stream(12, 900, 100, 2);
+  const auto b = make_broadcast(stream, 1, 7);
+  const std::size_t start = 1 + b.packets.announce.base_fragments + 4;
+  SessionOptions options;
+  options.early = EarlyPackets::in_turn;
+  Session session(options);
+  std::set<std::uint32_t> delivered;
+  // From the tune-in to just past the next base mesh.
+  for (std::size_t i = 0; i + start < b.cycle.size() + b.packets.announce.base_fragments + 3; ++i)
+    for (const auto& p : session.push(b.cycle[(start + i) % b.cycle.size()]).vertices)
+      EXPECT_TRUE(delivered.insert(p.packet_index).second);
+  ASSERT_EQ(session.state(), SessionState::building);
+  EXPECT_GT(session.buffered_bytes(), 0u);
+  const auto rest = session.release_held();
+  for (const auto& p : rest.vertices) EXPECT_TRUE(delivered.insert(p.packet_index).second);
+  EXPECT_EQ(delivered.size(), session.vertex_packets_received());
+  EXPECT_EQ(session.buffered_bytes(), 0u);
+  EXPECT_TRUE(session.release_held().vertices.empty());
+}
+
 TEST(SessionTest, FragmentLostInOneRepetitionIsTakenFromTheNext) {
   const auto stream = make_stream(12, 900, 100, 3);
   const auto b = make_broadcast(stream, 3, 9);

@@ -121,6 +121,24 @@ TEST_F(SimTest, TuneInWaitsAtMostOneSegmentForTheBase) {
   EXPECT_LE(j["cycles_to_complete"].get<double>(), 1.0);
 }
 
+// --early in-turn: tuned in late in the cycle (j = 1), the client inserts in stream order, so
+// its rebuild is the one of a client that tuned in at the base mesh, flip for flip; with-base
+// inserts the cycle's tail first and ends elsewhere.
+TEST_F(SimTest, InTurnRebuildsAsIfTunedInAtTheBase) {
+  const std::string elephant = std::string(MESHCAST_TEST_DATA) + "/elephant.off --reference " +
+                               std::string(MESHCAST_TEST_DATA) + "/elephant.off --cycles 2";
+  const auto at_base = sim(elephant);
+  const auto in_turn = sim(elephant + " --tune-in 0.7 --early in-turn");
+  const auto with_base = sim(elephant + " --tune-in 0.7 --early with-base");
+  ASSERT_EQ(at_base.exit_code, 0) << at_base.out;
+  ASSERT_EQ(in_turn.exit_code, 0) << in_turn.out;
+  ASSERT_EQ(with_base.exit_code, 0) << with_base.out;
+  for (const char* field : {"vertices_inserted", "flips", "unfolded", "mesh_faces", "hausdorff", "rms"})
+    EXPECT_EQ(in_turn.json[field], at_base.json[field]) << field;
+  EXPECT_EQ(in_turn.json["state"], "complete");
+  EXPECT_NE(with_base.json["flips"], at_base.json["flips"]);
+}
+
 TEST_F(SimTest, StreamFileInputAndMeshOutput) {
   const fs::path dir = fs::temp_directory_path() / ("meshcast-sim-test-" + std::to_string(::getpid()));
   fs::create_directories(dir);

@@ -1,8 +1,9 @@
 // libFuzzer target: arbitrary sequences of datagrams into the client session state machine.
 // The input is a list of records [mode u8][length u16 LE][bytes]; by mode a record is raw
 // bytes, bytes framed with a valid CRC, or a datagram of a real broadcast, as is or mutated,
-// so that the fuzzer reaches every state. Checked: no crash, the buffer cap holds, a vertex
-// packet is handed out at most once per session and never before its base mesh.
+// so that the fuzzer reaches every state, with early packets handed out with the base mesh or
+// in turn. Checked: no crash, the buffer cap holds, a vertex packet is handed out at most once
+// per session and never before its base mesh.
 #include <cstdint>
 #include <cstdlib>
 #include <span>
@@ -75,10 +76,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   client::SessionOptions options;
   options.buffer_bytes = 256 * 1024;
   options.takeover_datagrams = 8;
+  // Both ways of handing out early packets; the input's length picks one.
+  options.early = size % 2 ? client::EarlyPackets::in_turn : client::EarlyPackets::with_base;
   client::Session session(options);
   fuzzing::SessionChecks checks;
   fuzzing::for_each_record(data, size, [&](std::uint8_t mode, std::span<const std::uint8_t> bytes) {
     checks.after(session, session.push(make_datagram(mode, bytes)), options.buffer_bytes);
   });
+  checks.after(session, session.release_held(), options.buffer_bytes);
   return 0;
 }
