@@ -126,9 +126,11 @@ Session::Outcome Session::handle(std::span<const std::uint8_t> datagram, Event& 
   if (options_.verifier && !verified) {
     if (!frame->is_signed()) return {Verdict::unsigned_datagram};
     if (holds_already(header, frame->payload)) {
-      // Taken for the loss estimate unverified, or every copy would count as lost: a
-      // forger can skew that one counter and nothing else.
+      // Taken for the loss estimate unverified, or every copy would count as lost, and for the
+      // turn of the early packets: a forger can skew that counter and when held packets (all
+      // verified) go out, nothing else.
       track_sequence(header.sequence);
+      if (state_ != SessionState::base) come_round(header.sequence, event);
       return {Verdict::duplicate};
     }
     if (!options_.verifier->verify(frame->signed_bytes, frame->signature)) return {Verdict::forged};
@@ -217,7 +219,8 @@ Session::Outcome Session::handle_current(const proto::Header& header, std::span<
                                          Event& event) {
   if (header.sequence >= current_->announce.packets_per_cycle)
     return {Verdict::invalid, Error::index_out_of_range, true};
-  // Early packets whose turn has come go before this datagram's own vertices.
+  // Early packets whose turn has come go before this datagram's own vertices (any datagram of
+  // the session says where the broadcast is; a broken one can only move when they go out).
   if (state_ != SessionState::base) come_round(header.sequence, event);
   Outcome outcome;
   switch (header.type) {

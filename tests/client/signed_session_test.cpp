@@ -2,6 +2,7 @@
 // counted.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <random>
 #include <set>
@@ -106,6 +107,38 @@ TEST(SignedSessionTest, VerifyingSessionCompletesOnASignedCycle) {
   EXPECT_EQ(session.counters().packets_unsigned, 0u);
   EXPECT_EQ(session.counters().packets_forged, 0u);
   EXPECT_EQ(session.counters().packets_invalid, 0u);
+}
+
+// in_turn: copies answered unverified still say where the broadcast is, so early packets go
+// out in turn while a lost packet keeps the session from completing.
+TEST(SignedSessionTest, EarlyPacketsGoOutInTurnOnCopies) {
+  const auto key = common::SigningKey::generate();
+  const auto stream = grid_stream();
+  const auto cycle = cycle_of(stream, &key);  // A B S0 A B S1
+  const std::size_t n = cycle.size();
+  std::vector<proto::PacketType> types;
+  for (const auto& d : cycle) types.push_back(proto::unframe(d)->header.type);
+  const auto second_announce = std::find(types.begin() + 1, types.end(), proto::PacketType::announce) - types.begin();
+  const std::size_t start = std::find(types.begin(), types.end(), proto::PacketType::vertices) - types.begin() + 2;
+  const std::size_t lost = std::find(types.begin() + second_announce, types.end(), proto::PacketType::vertices) -
+                           types.begin();  // the first packet of S1
+  SessionOptions options = verifying(key);
+  options.early = EarlyPackets::in_turn;
+  Session session(options);
+  std::set<std::uint32_t> delivered;
+  // One lap from inside S0 without the lost packet, then the next lap to the end of S0: the
+  // tail of S0 came before the base mesh and is due in the second lap, as copies (the next
+  // announcement, which is verified, would say where the broadcast is too).
+  for (std::size_t i = 0; i < n + (second_announce + n - start) % n; ++i) {
+    const std::size_t at = (start + i) % n;
+    if (at == lost) continue;
+    for (const auto& p : session.push(cycle[at]).vertices) EXPECT_TRUE(delivered.insert(p.packet_index).second);
+  }
+  EXPECT_EQ(session.state(), SessionState::building);
+  EXPECT_EQ(delivered.size(), session.vertex_packets_received());
+  EXPECT_EQ(session.buffered_bytes(), 0u);
+  for (const auto& p : session.push(cycle[lost]).vertices) delivered.insert(p.packet_index);
+  EXPECT_EQ(session.state(), SessionState::complete);
 }
 
 TEST(SignedSessionTest, SessionWithoutVerifierIgnoresTheTrailer) {

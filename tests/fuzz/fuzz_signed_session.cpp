@@ -107,6 +107,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.buffer_bytes = 256 * 1024;
   options.takeover_datagrams = 8;
   options.verifier = std::make_shared<const common::Verifier>(k.key.public_key());
+  options.early = size % 2 ? client::EarlyPackets::in_turn : client::EarlyPackets::with_base;
   client::Session session(options);
   fuzzing::SessionChecks checks;
   fuzzing::for_each_record(data, size, [&](std::uint8_t mode, std::span<const std::uint8_t> bytes) {
@@ -118,5 +119,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (const auto& packet : event.vertices) check(k.vertex_payloads.count(proto::encode_vertex_packet(packet)) == 1);
     checks.after(session, event, options.buffer_bytes);
   });
+  const auto rest = session.release_held();
+  for (const auto& packet : rest.vertices) check(k.vertex_payloads.count(proto::encode_vertex_packet(packet)) == 1);
+  checks.after(session, rest, options.buffer_bytes);
   return 0;
 }
