@@ -64,12 +64,12 @@ enum class Encoding { text, little, big };
 // Reads the body's values one at a time, in the file's encoding; false at the end of the data.
 class Values {
  public:
-  Values(std::string_view body, Encoding encoding) : body_(body), encoding_(encoding), lines_(body) {}
+  Values(std::string_view body, Encoding encoding) : body_(body), encoding_(encoding), tokens_(body) {}
 
   bool next(Type type, double* value) {
     if (encoding_ == Encoding::text) {
       std::string_view token;
-      if (!next_token(&token)) return false;
+      if (!tokens_.next(&token)) return false;
       float single = 0;  // a float property is rounded once, to float
       bad_ = type == Type::float32 ? !text::parse(token, &single) : !text::parse(token, value);
       if (type == Type::float32) *value = single;
@@ -85,7 +85,7 @@ class Values {
     return true;
   }
   // Bytes (binary) or characters (text) left: no element can take less than one of them.
-  std::size_t left() const { return body_.size() - (encoding_ == Encoding::text ? text_position() : offset_); }
+  std::size_t left() const { return body_.size() - (encoding_ == Encoding::text ? tokens_.position() : offset_); }
   bool bad() const { return bad_; }  // the last false came from a token that is not a number
 
  private:
@@ -114,28 +114,10 @@ class Values {
     }
     return 0;
   }
-  bool next_token(std::string_view* out) {
-    while (next_ == toks_.size()) {
-      std::string_view line;
-      if (!lines_.next(&line)) return false;
-      toks_ = text::tokens(line, '\0');
-      next_ = 0;
-      line_end_ = static_cast<std::size_t>(line.data() + line.size() - body_.data());
-    }
-    *out = toks_[next_++];
-    return true;
-  }
-  std::size_t text_position() const {
-    if (next_ < toks_.size()) return static_cast<std::size_t>(toks_[next_].data() - body_.data());
-    return std::min(line_end_, body_.size());
-  }
-
   std::string_view body_;
   Encoding encoding_;
   std::size_t offset_ = 0;
-  text::Lines lines_;
-  std::vector<std::string_view> toks_;
-  std::size_t next_ = 0, line_end_ = 0;
+  text::Tokens tokens_;
   bool bad_ = false;
 };
 

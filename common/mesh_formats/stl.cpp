@@ -64,20 +64,9 @@ std::string read_binary(std::string_view bytes, PolygonSoup* soup) {
 }
 
 std::string read_text(std::string_view bytes, PolygonSoup* soup) {
-  text::Lines in(bytes);
-  std::string_view line;
-  std::vector<std::string_view> toks;
-  std::size_t next = 0;  // the next token of toks
+  text::Tokens in(bytes);
   bool ended = false;
-  auto token = [&](std::string_view* out) {
-    while (next == toks.size()) {
-      if (!in.next(&line)) return !(ended = true);
-      toks = text::tokens(line, '\0');
-      next = 0;
-    }
-    *out = toks[next++];
-    return true;
-  };
+  auto token = [&](std::string_view* out) { return in.next(out) || !(ended = true); };
   auto expect = [&](std::string_view word) {
     std::string_view t;
     return token(&t) && text::lower(t) == word;
@@ -85,11 +74,11 @@ std::string read_text(std::string_view bytes, PolygonSoup* soup) {
   // Running out of text is truncation, whatever was expected next.
   auto fail = [&](const std::string& what) {
     return ended ? std::string("file ends inside the solid (truncated)")
-                 : "line " + std::to_string(in.number()) + ": " + what;
+                 : "line " + std::to_string(in.line()) + ": " + what;
   };
   std::string_view t;
   if (!token(&t) || text::lower(t) != "solid") return "not an STL file (no 'solid' and not binary)";
-  next = toks.size();  // the solid's name runs to the end of its line
+  in.skip_line();  // the solid's name runs to the end of its line
   Welder welder(soup);
   std::vector<std::int64_t> triangle(3);
   for (;;) {
@@ -97,10 +86,10 @@ std::string read_text(std::string_view bytes, PolygonSoup* soup) {
     const std::string word = text::lower(t);
     if (word == "endsolid") {
       // Some files hold several solids, one after another: one soup.
-      next = toks.size();
+      in.skip_line();
       if (!token(&t)) return {};
       if (text::lower(t) != "solid") return fail("expected solid after endsolid, found '" + std::string(t) + "'");
-      next = toks.size();
+      in.skip_line();
       continue;
     }
     if (word != "facet") return fail("expected facet or endsolid, found '" + std::string(t) + "'");

@@ -1,6 +1,7 @@
 // Splitting text into lines and tokens, and reading numbers from tokens, for the text formats.
 #pragma once
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cstdint>
@@ -51,6 +52,37 @@ inline std::vector<std::string_view> tokens(std::string_view line, char comment 
   }
   return out;
 }
+
+// The whitespace-separated tokens of a text, one at a time across its lines (no comments):
+// PLY's and STL's text bodies.
+class Tokens {
+ public:
+  explicit Tokens(std::string_view text) : text_(text), lines_(text) {}
+  bool next(std::string_view* out) {
+    while (next_ == toks_.size()) {
+      std::string_view line;
+      if (!lines_.next(&line)) return false;
+      toks_ = tokens(line, '\0');
+      next_ = 0;
+      line_end_ = static_cast<std::size_t>(line.data() + line.size() - text_.data());
+    }
+    *out = toks_[next_++];
+    return true;
+  }
+  void skip_line() { next_ = toks_.size(); }  // the rest of the line of the last token
+  std::size_t line() const { return lines_.number(); }
+  // Where the next token starts (or the end of the last line read).
+  std::size_t position() const {
+    if (next_ < toks_.size()) return static_cast<std::size_t>(toks_[next_].data() - text_.data());
+    return std::min(line_end_, text_.size());
+  }
+
+ private:
+  std::string_view text_;
+  Lines lines_;
+  std::vector<std::string_view> toks_;
+  std::size_t next_ = 0, line_end_ = 0;
+};
 
 // The whole token must be the number ("1.5e3", "-2", "+7", "nan", "inf"; no hex), rounded
 // once to T (a coordinate read as float is exactly what strtof gives).
