@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <deque>
 #include <iostream>
-#include <iterator>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -19,6 +18,7 @@
 
 #include "client/bounded_queue.hpp"
 #include "client/early_option.hpp"
+#include "client/event_slices.hpp"
 #include "client/rebuilder.hpp"
 #include "client/receiver.hpp"
 #include "client/session.hpp"
@@ -198,26 +198,16 @@ class Worker {
 
  private:
   // The next piece of work: an event with many vertex packets (the early ones released
-  // with the base mesh) is cut into slices, so that signals, status and the watchdog are
-  // served between slices however large the release.
+  // with the base mesh, or an old session's on a session change) is cut into slices, so
+  // that signals, status and the watchdog are served between slices however large the release.
   std::optional<Work> next_piece() {
     if (pieces_.empty()) {
       auto work = queue_.pop_for(std::chrono::milliseconds(20));
       if (!work) return std::nullopt;
-      if (work->event.vertices.size() <= kSlice) return work;
-      Event& whole = work->event;
-      Work head{Event{}, std::move(work->announce)};
-      head.event.verdict = whole.verdict;
-      head.event.session_changed = whole.session_changed;
-      head.event.base = std::move(whole.base);
-      pieces_.push_back(std::move(head));
-      for (std::size_t i = 0; i < whole.vertices.size(); i += kSlice) {
-        Work slice{Event{}, std::nullopt};
-        const std::size_t end = std::min(whole.vertices.size(), i + kSlice);
-        slice.event.vertices.assign(std::make_move_iterator(whole.vertices.begin() + static_cast<std::ptrdiff_t>(i)),
-                                    std::make_move_iterator(whole.vertices.begin() + static_cast<std::ptrdiff_t>(end)));
-        slice.event.complete = whole.complete && end == whole.vertices.size();
-        pieces_.push_back(std::move(slice));
+      for (auto& slice : slice_event(std::move(work->event), kSlice)) {
+        Work piece{std::move(slice), std::nullopt};
+        if (piece.event.session_changed || piece.event.base) piece.announce = std::move(work->announce);
+        pieces_.push_back(std::move(piece));
       }
     }
     Work piece = std::move(pieces_.front());

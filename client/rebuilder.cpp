@@ -22,7 +22,10 @@ void Rebuilder::reset() {
 Applied Rebuilder::apply(Event&& event, const proto::Announce* announce,
                          const std::function<void(const geometry::Mesh& base)>& on_base) {
   Applied applied;
-  if (event.session_changed) reset();
+  if (event.session_changed) {
+    if (engine_) applied.old_vertices = insert(event.old_vertices);
+    reset();
+  }
   if (event.base && announce) {
     reset();
     quantizer_.emplace(announce->box, announce->quant_bits);
@@ -36,21 +39,27 @@ Applied Rebuilder::apply(Event&& event, const proto::Announce* announce,
     applied.base_ready = true;
   }
   if (engine_) {
-    for (const auto& packet : event.vertices) {
-      points_.clear();
-      for (const auto& v : packet.vertices) {
-        const auto p = quantizer_->dequantize(v.position);
-        points_.push_back({geometry::Point(p[0], p[1], p[2]), v.feature});
-      }
-      const auto start = std::chrono::steady_clock::now();
-      engine_->insert_batch(points_);
-      insert_time_ += std::chrono::steady_clock::now() - start;
-      applied.vertices += points_.size();
-    }
+    applied.vertices = insert(event.vertices);
     vertices_applied_ += applied.vertices;
     if (event.complete) complete_ = applied.complete = true;
   }
   return applied;
+}
+
+std::size_t Rebuilder::insert(const std::vector<proto::VertexPacket>& packets) {
+  std::size_t inserted = 0;
+  for (const auto& packet : packets) {
+    points_.clear();
+    for (const auto& v : packet.vertices) {
+      const auto p = quantizer_->dequantize(v.position);
+      points_.push_back({geometry::Point(p[0], p[1], p[2]), v.feature});
+    }
+    const auto start = std::chrono::steady_clock::now();
+    engine_->insert_batch(points_);
+    insert_time_ += std::chrono::steady_clock::now() - start;
+    inserted += points_.size();
+  }
+  return inserted;
 }
 
 }  // namespace meshcast::client

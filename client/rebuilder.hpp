@@ -23,10 +23,12 @@ struct Applied {
   bool base_ready = false;
   bool complete = false;
   std::size_t vertices = 0;  // stream vertices handed to the engine
+  std::size_t old_vertices = 0;  // on a session change: put into the old model before it was dropped
 };
 
-// Owns the engine of the current session. The shell writes the old model's final
-// snapshot before applying an event whose session_changed is set; apply() then starts over.
+// Owns the engine of the current session. An event whose session_changed is set puts its
+// old_vertices into the old model, then starts over: a shell that writes the old model's
+// final snapshot applies them first (slice_event), then snapshots, then applies the rest.
 class Rebuilder {
  public:
   // The largest model, in vertices, whatever its ANNOUNCE claims: a forged count must not
@@ -56,6 +58,7 @@ class Rebuilder {
 
  private:
   void reset();
+  std::size_t insert(const std::vector<proto::VertexPacket>& packets);  // stream vertices inserted
 
   std::optional<RegionOfInterest> roi_;
   std::size_t max_vertices_;

@@ -82,7 +82,7 @@ std::uint32_t Session::base_fragments_received() const {
 Event Session::release_held() {
   Event event;
   event.verdict = Verdict::accepted;
-  if (current_ && state_ != SessionState::base) release_early(UINT64_MAX, event);
+  if (current_ && state_ != SessionState::base) release_early(UINT64_MAX, event.vertices);
   return event;
 }
 
@@ -185,10 +185,12 @@ Session::Outcome Session::handle_stranger(std::uint64_t id, const proto::Header&
 
 void Session::adopt(std::uint64_t id, const proto::Announce& announce, Event& event) {
   if (current_) {
-    // The old session's results are the shell's now; its early packets go.
+    // The old session's results are the shell's now. Its early packets go into the old model
+    // if it has one (in_turn: those still waiting for their turn), or go.
     event.base.reset();
     event.vertices.clear();
     event.complete = false;
+    if (state_ != SessionState::base) release_early(UINT64_MAX, event.old_vertices);
   }
   current_.emplace();
   current_->id = id;
@@ -261,16 +263,16 @@ void Session::come_round(std::uint32_t sequence, Event& event) {
   if (cycle > 2 * kReorderWindow && delta > cycle - kReorderWindow) return;
   c.turn += delta;
   c.turn_last = sequence;
-  release_early(c.turn, event);
+  release_early(c.turn, event.vertices);
 }
 
 // Hands out the early packets due at most `up_to` positions after the base mesh, in turn.
-void Session::release_early(std::uint64_t up_to, Event& event) {
+void Session::release_early(std::uint64_t up_to, std::vector<proto::VertexPacket>& out) {
   detail::SessionProgress& c = *current_;
   for (; c.early_released < c.early.size() && c.early[c.early_released].due <= up_to; ++c.early_released) {
     auto& packet = c.early[c.early_released].packet;
     buffered_bytes_ -= packet_cost(packet);
-    event.vertices.push_back(std::move(packet));
+    out.push_back(std::move(packet));
   }
   if (c.early_released == c.early.size()) {
     std::vector<detail::EarlyPacket>().swap(c.early);
@@ -372,7 +374,7 @@ Session::Outcome Session::assemble(std::uint32_t sequence, Event& event) {
         c.turn_last = sequence;
         c.turn = 0;
       } else {
-        release_early(UINT64_MAX, event);  // due 0 each: all now, in the order they came
+        release_early(UINT64_MAX, event.vertices);  // due 0 each: all now, in the order they came
       }
       finish_if_complete(event);
       return {Verdict::accepted};
@@ -440,7 +442,7 @@ void Session::mark(const proto::VertexPacket& packet) {
 // come after this datagram's own, as they would have in the broadcast.
 void Session::finish_if_complete(Event& event) {
   if (state_ == SessionState::building && current_->packets_held == current_->announce.vertex_packets) {
-    release_early(UINT64_MAX, event);
+    release_early(UINT64_MAX, event.vertices);
     state_ = SessionState::complete;
     event.complete = true;
   }

@@ -36,11 +36,15 @@ enum class Verdict {
   forged,             // signed, but the signature does not verify with this session's key
 };
 
-// The result of pushing one datagram. The shell applies it in field order:
-// finish the old model if session_changed, then build from base, then insert vertices.
+// The result of pushing one datagram. The shell applies it in field order: insert
+// old_vertices into the old model and finish it if session_changed, then build from base,
+// then insert vertices.
 struct Event {
   Verdict verdict = Verdict::invalid;
   proto::Error error = proto::Error::none;     // why, when verdict == invalid
+  // in_turn, on a session change: the old session's early packets still waiting for their
+  // turn, so that its final snapshot holds every vertex it received.
+  std::vector<proto::VertexPacket> old_vertices;
   bool session_changed = false;                // a new session took over before this datagram applied
   std::optional<proto::BaseMesh> base;         // the base mesh has just been assembled and checked
   std::vector<proto::VertexPacket> vertices;   // to insert now, in order (buffered ones first)
@@ -165,7 +169,7 @@ class Session {
   Outcome check_vertices(const proto::VertexPacket& packet) const;
   Outcome assemble(std::uint32_t sequence, Event& event);
   void come_round(std::uint32_t sequence, Event& event);
-  void release_early(std::uint64_t up_to, Event& event);
+  void release_early(std::uint64_t up_to, std::vector<proto::VertexPacket>& out);
   void reset_fragments();
   void mark(const proto::VertexPacket& packet);
   void finish_if_complete(Event& event);

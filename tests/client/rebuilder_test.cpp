@@ -1,7 +1,9 @@
-// Guards the Rebuilder: an ANNOUNCE's vertex count never sizes the engine past the cap, and the
-// base mesh is handed out before the engine is set up.
+// Guards the Rebuilder: an ANNOUNCE's vertex count never sizes the engine past the cap, the
+// base mesh is handed out before the engine is set up, and an old session's last vertices go
+// into the old model.
 #include <gtest/gtest.h>
 
+#include "client/event_slices.hpp"
 #include "client/rebuilder.hpp"
 
 namespace meshcast::client {
@@ -69,6 +71,46 @@ TEST(RebuilderTest, OnBaseGetsTheBareBaseMeshBeforeTheEngineIsSetUp) {
   EXPECT_TRUE(applied.base_ready);
   ASSERT_TRUE(rebuilder.has_mesh());
   EXPECT_EQ(rebuilder.mesh().n_faces(), 4u);
+}
+
+// Two points inside the tetrahedron's faces z = 0 and x = 0.
+proto::VertexPacket two_points() {
+  proto::VertexPacket p;
+  p.vertices = {{{20000, 20000, 0}, false}, {{0, 20000, 20000}, false}};
+  return p;
+}
+
+Event session_change_with_old_vertices() {
+  Event change;
+  change.verdict = Verdict::accepted;
+  change.session_changed = true;
+  change.old_vertices = {two_points()};
+  return change;
+}
+
+TEST(RebuilderTest, ASessionChangePutsTheOldVerticesIntoTheOldModelBeforeStartingOver) {
+  Rebuilder rebuilder;
+  vertex_cap_after_base(rebuilder, announce_of(96));
+  const auto applied = rebuilder.apply(session_change_with_old_vertices(), nullptr);
+  EXPECT_EQ(applied.old_vertices, 2u);
+  EXPECT_EQ(applied.vertices, 0u);
+  EXPECT_FALSE(rebuilder.has_mesh());
+}
+
+// The client daemon applies an event in slices and snapshots the old model at the session
+// change: by then the old vertices are in it.
+TEST(RebuilderTest, SlicedTheOldVerticesAreInTheOldModelAtTheSessionChange) {
+  Rebuilder rebuilder;
+  vertex_cap_after_base(rebuilder, announce_of(96));
+  auto slices = slice_event(session_change_with_old_vertices(), 16);
+  ASSERT_EQ(slices.size(), 2u);
+  ASSERT_TRUE(slices[1].session_changed);
+  rebuilder.apply(std::move(slices[0]), nullptr);
+  ASSERT_TRUE(rebuilder.has_mesh());
+  EXPECT_EQ(rebuilder.vertices_applied(), 2u);
+  EXPECT_EQ(rebuilder.mesh().n_vertices(), 6u);
+  rebuilder.apply(std::move(slices[1]), nullptr);
+  EXPECT_FALSE(rebuilder.has_mesh());
 }
 
 }  // namespace

@@ -225,6 +225,37 @@ TEST(SessionTest, ReleaseHeldHandsOutWhatStillWaits) {
   EXPECT_TRUE(session.release_held().vertices.empty());
 }
 
+// in_turn: a new session that takes over while early packets still wait for their turn hands
+// them out as old_vertices, so that the old model's final snapshot holds all it received.
+TEST(SessionTest, SessionChangeHandsTheOldSessionsWaitingPacketsToTheOldModel) {
+  const auto first = make_broadcast(make_stream(12, 900, 100, 2, "first"), 1, 7);
+  const auto second = make_broadcast(make_stream(10, 700, 100, 7, "second"), 1, 8);
+  const std::size_t start = 1 + first.packets.announce.base_fragments + 4;
+  SessionOptions options;
+  options.early = EarlyPackets::in_turn;
+  Session session(options);
+  std::set<std::uint32_t> delivered;
+  for (std::size_t i = 0; i + start < first.cycle.size() + first.packets.announce.base_fragments + 3; ++i)
+    for (const auto& p : session.push(first.cycle[(start + i) % first.cycle.size()]).vertices)
+      EXPECT_TRUE(delivered.insert(p.packet_index).second);
+  ASSERT_EQ(session.state(), SessionState::building);
+  const std::uint32_t received = session.vertex_packets_received();
+  ASSERT_LT(delivered.size(), received) << "some early packets wait for their turn";
+  int changes = 0;
+  for (std::size_t i = 0; i < 2 * second.cycle.size(); ++i) {
+    auto event = session.push(second.cycle[i % second.cycle.size()]);
+    if (!event.session_changed) {
+      EXPECT_TRUE(event.old_vertices.empty());
+      continue;
+    }
+    ++changes;
+    for (const auto& p : event.old_vertices) EXPECT_TRUE(delivered.insert(p.packet_index).second);
+  }
+  EXPECT_EQ(changes, 1);
+  EXPECT_EQ(delivered.size(), received);
+  EXPECT_EQ(session.session_id(), 8u);
+}
+
 TEST(SessionTest, FragmentLostInOneRepetitionIsTakenFromTheNext) {
   const auto stream = make_stream(12, 900, 100, 3);
   const auto b = make_broadcast(stream, 3, 9);

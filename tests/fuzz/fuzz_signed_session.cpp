@@ -117,6 +117,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       check(event.verdict != client::Verdict::accepted && event.verdict != client::Verdict::held);
     if (event.base) check(*event.base == k.bases[0] || *event.base == k.bases[1]);
     for (const auto& packet : event.vertices) check(k.vertex_payloads.count(proto::encode_vertex_packet(packet)) == 1);
+    for (const auto& packet : event.old_vertices)
+      check(k.vertex_payloads.count(proto::encode_vertex_packet(packet)) == 1);
     checks.after(session, event, options.buffer_bytes);
   });
   const auto rest = session.release_held();

@@ -49,12 +49,16 @@ void for_each_record(const std::uint8_t* data, std::size_t size, Visit&& visit) 
   }
 }
 
-// A vertex packet is handed out at most once per session and never before its base mesh,
-// the buffer cap holds, each datagram is counted once at most, and nothing exceeds the
-// announced counts.
+// A vertex packet is handed out at most once per session, never before its base mesh, and
+// once its session is over only with the change; the buffer cap holds, each datagram is
+// counted once at most, and nothing exceeds the announced counts.
 class SessionChecks {
  public:
   void after(const client::Session& session, const client::Event& event, std::size_t buffer_bytes) {
+    // The old session's last packets, handed out with the change, go into its model: once
+    // each, and only if it had a base mesh.
+    check(event.old_vertices.empty() || (event.session_changed && have_base_));
+    for (const auto& packet : event.old_vertices) check(delivered_.insert(packet.packet_index).second);
     if (event.session_changed) {
       delivered_.clear();
       have_base_ = false;
