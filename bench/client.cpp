@@ -25,6 +25,7 @@
 
 #include "bench/support/loop_subdivided.hpp"
 #include "common/mesh_io.hpp"
+#include "common/stream_file_io.hpp"
 #include "proto/datagram.hpp"
 #include "proto/packetizer.hpp"
 #include "proto/stream_file.hpp"
@@ -65,13 +66,12 @@ std::uint64_t proc_udp_drops() {
 
 meshcast::proto::Stream large_stream(const std::string& data, const fs::path& cache) {
   if (fs::exists(cache)) {
-    std::ifstream in(cache, std::ios::binary);
-    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     // A cache made under other flip parameters (they shape the decomposition and the
     // client's flips) would measure the old engine: make it anew.
-    auto s = meshcast::proto::decode_stream_file(bytes);
-    if (s && s->flip == meshcast::server::DecomposeOptions{}.flip) return std::move(s).value();
-    std::printf("cached %s %s: preparing it again\n", cache.c_str(), s ? "has other flip parameters" : "is unreadable");
+    auto load = meshcast::common::read_stream_file(cache.string());
+    if (load.ok() && load.stream.flip == meshcast::server::DecomposeOptions{}.flip) return std::move(load.stream);
+    std::printf("cached %s %s: preparing it again\n", cache.c_str(),
+                load.ok() ? "has other flip parameters" : load.error.c_str());
   }
   auto loaded = meshcast::geometry::read_mesh(data + "/armadillo.off");
   if (!loaded.ok()) {

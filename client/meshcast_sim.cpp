@@ -4,9 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <iterator>
 #include <random>
 #include <span>
 #include <string>
@@ -24,11 +22,11 @@
 #include "common/logging.hpp"
 #include "common/mesh_io.hpp"
 #include "common/signing.hpp"
+#include "common/stream_file_io.hpp"
 #include "common/surface_distance.hpp"
 #include "common/tool_main.hpp"
 #include "proto/datagram.hpp"
 #include "proto/packetizer.hpp"
-#include "proto/stream_file.hpp"
 #include "server/carousel.hpp"
 #include "server/decompose/check_options_cli.hpp"
 
@@ -65,25 +63,17 @@ struct UsageError : std::runtime_error {
 };
 
 proto::Stream load_stream(const Options& o) {
-  const std::filesystem::path path(o.input);
-  std::string extension = path.extension().string();
-  std::transform(extension.begin(), extension.end(), extension.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  if (extension == ".mcs") {
-    std::ifstream in(o.input, std::ios::binary);
-    if (!in) throw UsageError("cannot read " + o.input);
-    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    auto stream = proto::decode_stream_file(bytes);
-    if (!stream)
-      throw UsageError(o.input + ": not a valid stream file (" + std::string(proto::to_string(stream.error())) + ")");
-    return std::move(stream).value();
+  if (common::is_stream_file(o.input)) {
+    auto load = common::read_stream_file(o.input);
+    if (!load.ok()) throw UsageError(o.input + ": " + load.error);
+    return std::move(load.stream);
   }
   auto load = geometry::read_mesh(o.input);
   if (!load.ok()) throw UsageError(load.error);
   server::DecomposeOptions options;
   options.base_faces = o.base_faces;
   options.quant_bits = o.quant_bits;
-  options.model_name = path.stem().string();
+  options.model_name = std::filesystem::path(o.input).stem().string();
   return server::decompose_checked(load.mesh, options, client::check_lossless, o.check).stream;
 }
 

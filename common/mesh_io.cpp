@@ -15,6 +15,7 @@
 
 #include "common/mesh_formats/polygon_soup.hpp"
 #include "common/mesh_formats/text_tokens.hpp"
+#include "common/read_file.hpp"
 
 namespace meshcast::geometry {
 
@@ -41,19 +42,6 @@ class OmerrCapture {
   std::ostringstream captured_;
   std::streambuf* previous_ = nullptr;
 };
-
-// Streams turn a failed allocation into a quiet end of input, which the readers would report
-// as a truncated file: the file is read in one piece, so that running out of memory throws
-// std::bad_alloc instead.
-bool read_file(const std::string& path, std::string* text) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) return false;
-  const std::streamoff size = in.tellg();
-  if (size < 0) return false;
-  text->resize(static_cast<std::size_t>(size));
-  in.seekg(0);
-  return static_cast<bool>(in.read(text->data(), size));
-}
 
 bool zero_area(const Point& a, const Point& b, const Point& c) {
   const double longest = std::max({(b - a).sqrnorm(), (c - b).sqrnorm(), (a - c).sqrnorm()});
@@ -195,7 +183,7 @@ MeshLoad read_mesh(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return fail("no such file");
   std::string bytes;
-  if (!read_file(path, &bytes)) return fail("cannot open file");
+  if (!common::read_file(path, &bytes)) return fail("cannot open file");
   if (bytes.empty()) return fail("empty file");
   PolygonSoup soup;
   if (auto why = parse(*format, bytes, &soup); !why.empty()) return fail(why);

@@ -3,17 +3,15 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 
 #include <spdlog/spdlog.h>
 
 #include "common/mesh_io.hpp"
 #include "common/multicast.hpp"
 #include "common/signing.hpp"
+#include "common/stream_file_io.hpp"
 #include "common/units.hpp"
 #include "proto/datagram.hpp"
-#include "proto/stream_file.hpp"
 #include "server/decompose/decomposer.hpp"
 
 namespace meshcast::server {
@@ -23,27 +21,16 @@ std::size_t header_overhead(const ChannelConfig& config) {
   return config.group.address.is_v6() ? kIpv6UdpOverhead : kIpv4UdpOverhead;
 }
 
-bool has_extension(const std::string& path, const char* ext) {
-  auto e = std::filesystem::path(path).extension().string();
-  for (auto& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return e == ext;
-}
-
 proto::Stream load_stream(const ChannelConfig& config, std::string* origin, const std::atomic<bool>* stop,
                           const LosslessCheck& check) {
   const auto& path = config.model;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw ConfigError("cannot read model " + path + ": no such file");
-  if (has_extension(path, ".mcs")) {
-    std::ifstream in(path, std::ios::binary);
-    std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (!in.good() && !in.eof()) throw ConfigError("cannot read model " + path);
-    auto stream = proto::decode_stream_file(bytes);
-    if (!stream)
-      throw ConfigError("model " + path +
-                        " is not a valid .mcs file: " + std::string(proto::to_string(stream.error())));
+  if (common::is_stream_file(path)) {
+    auto load = common::read_stream_file(path);
+    if (!load.ok()) throw ConfigError("cannot read model " + path + ": " + load.error);
     *origin = "stream file";
-    return std::move(stream).value();
+    return std::move(load.stream);
   }
   const auto started = std::chrono::steady_clock::now();
   auto load = geometry::read_mesh(path);

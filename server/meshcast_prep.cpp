@@ -2,9 +2,7 @@
 // or with --inspect prints a stream file's header and counts.
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -17,6 +15,7 @@
 #include "common/atomic_file.hpp"
 #include "common/logging.hpp"
 #include "common/mesh_io.hpp"
+#include "common/stream_file_io.hpp"
 #include "common/tool_main.hpp"
 #include "proto/result.hpp"
 #include "proto/stream_file.hpp"
@@ -29,19 +28,14 @@ using namespace meshcast;
 constexpr const char* kTool = "meshcast-prep";
 
 int inspect(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument(path + ": cannot open file");
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto decoded = proto::decode_stream_file(bytes);
-  if (!decoded)
-    throw std::invalid_argument(path + ": not a valid stream file (" + std::string(proto::to_string(decoded.error())) +
-                                ")");
-  const proto::Stream& s = *decoded;
+  const auto load = common::read_stream_file(path);
+  if (!load.ok()) throw std::invalid_argument(path + ": " + load.error);
+  const proto::Stream& s = load.stream;
   std::size_t feature_vertices = 0, feature_stream = 0;
   for (bool f : s.base.feature_vertex) feature_vertices += f;
   for (const auto& v : s.vertices) feature_stream += v.feature;
   const std::size_t chunks = s.chunk_size > 0 ? (s.vertices.size() + s.chunk_size - 1) / s.chunk_size : 0;
-  std::printf("file          %s (%zu bytes, format version %u)\n", path.c_str(), bytes.size(),
+  std::printf("file          %s (%zu bytes, format version %u)\n", path.c_str(), load.file_bytes,
               proto::kStreamFileVersion);
   std::printf("model         %s\n", s.model_name.empty() ? "(unnamed)" : s.model_name.c_str());
   std::printf("box           [%g %g %g] - [%g %g %g]\n", s.box.min[0], s.box.min[1], s.box.min[2], s.box.max[0],

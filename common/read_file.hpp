@@ -1,0 +1,13 @@
+// A whole file in memory, for the readers of mesh and stream files.
+#pragma once
+
+#include <string>
+
+namespace meshcast::common {
+
+// Streams turn a failed allocation into a quiet end of input, which a reader would report as
+// a truncated file: the file is read in one piece, so that running out of memory throws
+// std::bad_alloc instead. False if it cannot be opened or read.
+bool read_file(const std::string& path, std::string* bytes);
+
+}  // namespace meshcast::common

@@ -1,0 +1,38 @@
+#include "common/stream_file_io.hpp"
+
+#include <cctype>
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <utility>
+
+#include "common/read_file.hpp"
+#include "proto/stream_file.hpp"
+
+namespace meshcast::common {
+
+bool is_stream_file(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  for (auto& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e == ".mcs";
+}
+
+StreamLoad read_stream_file(const std::string& path) {
+  StreamLoad load;
+  std::string bytes;
+  if (!read_file(path, &bytes)) {
+    load.error = "cannot open file";
+    return load;
+  }
+  load.file_bytes = bytes.size();
+  auto decoded = proto::decode_stream_file(
+      std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+  if (!decoded) {
+    load.error = "not a valid stream file (" + std::string(proto::to_string(decoded.error())) + ")";
+    return load;
+  }
+  load.stream = std::move(decoded).value();
+  return load;
+}
+
+}  // namespace meshcast::common
