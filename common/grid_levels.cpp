@@ -13,28 +13,33 @@ double GridLevels::fine_cell_size(const proto::Box& box, const Mesh& mesh) {
 }
 
 GridLevels::GridLevels(const proto::Box& box, const Mesh& mesh) : box_(box), mesh_(mesh) {
-  grids_.emplace_back(box, fine_cell_size(box, mesh));
-  grids_[0].add_all(mesh);
-  const auto dims = grids_[0].dims();
+  grids_.emplace_back(std::in_place, box, fine_cell_size(box, mesh));
+  grids_[0]->add_all(mesh);
+  const auto dims = grids_[0]->dims();
   const int widest = std::max({dims[0], dims[1], dims[2]});
   // Coarser levels only while they still split the box (down to a few voxels across).
-  for (int cells = widest; cells > 4 && levels_ < kMaxLevels; cells /= 2) ++levels_;
+  for (int cells = widest; cells > 4 && levels() < kMaxLevels; cells /= 2) grids_.emplace_back();
 }
 
 std::optional<FaceHit> GridLevels::nearest(const Point& p, double bound) {
   int level = 0;
-  while (level + 1 < levels_ && bound > kReach * cell(level)) ++level;
+  while (level + 1 < levels() && bound > kReach * cell(level)) ++level;
   return grid(level).nearest_face(mesh_, p);
 }
 
-double GridLevels::cell(int level) const { return std::ldexp(grids_[0].cell_size(), level); }
+int GridLevels::levels_built() const {
+  return static_cast<int>(std::count_if(grids_.begin(), grids_.end(), [](const auto& g) { return g.has_value(); }));
+}
+
+double GridLevels::cell(int level) const { return std::ldexp(grids_[0]->cell_size(), level); }
 
 VoxelGrid& GridLevels::grid(int level) {
-  while (static_cast<int>(grids_.size()) <= level) {
-    grids_.emplace_back(box_, cell(static_cast<int>(grids_.size())));
-    grids_.back().add_all(mesh_);
+  auto& g = grids_[level];
+  if (!g) {
+    g.emplace(box_, cell(level));
+    g->add_all(mesh_);
   }
-  return grids_[level];
+  return *g;
 }
 
 }  // namespace meshcast::geometry

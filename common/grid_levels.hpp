@@ -11,8 +11,10 @@
 
 namespace meshcast::geometry {
 
-// The fine grid (edge h) is sized by the resolution rule for kFiner × the face count; the
-// coarser ones are built on first use. A nearest-face query is exact on any of them; only its
+// The fine grid (edge h) is sized by the resolution rule for kFiner × the face count; each
+// coarser one is built when a query first needs it, and only that one (a query with no bound
+// takes the coarsest: the levels in between cost a listing of every face each, 2-7 s in all
+// for a 3.3M-face mesh, and samples near the surface never use most of them). A nearest-face query is exact on any of them; only its
 // cost differs: on a grid of edge c a query whose answer lies at distance D scans about
 // (2D/c + 1)³ voxels, and each voxel lists about (c/h)² × 2.5 faces. So a query with a known
 // upper bound on D goes to the finest grid whose cell is at least D / kReach.
@@ -33,8 +35,9 @@ class GridLevels {
   // Exact nearest face to p; `bound` is an upper bound on its distance (infinity if unknown).
   std::optional<FaceHit> nearest(const Point& p, double bound);
 
-  const VoxelGrid& finest() const { return grids_[0]; }
-  int levels() const { return levels_; }
+  const VoxelGrid& finest() const { return *grids_[0]; }
+  int levels() const { return static_cast<int>(grids_.size()); }
+  int levels_built() const;
 
  private:
   double cell(int level) const;
@@ -42,8 +45,7 @@ class GridLevels {
 
   proto::Box box_;
   const Mesh& mesh_;
-  std::vector<VoxelGrid> grids_;
-  int levels_ = 1;
+  std::vector<std::optional<VoxelGrid>> grids_;  // one per level, empty until first used
 };
 
 }  // namespace meshcast::geometry

@@ -1,5 +1,5 @@
-// Guards surface_distance's grid levels: the fine grid takes the perimeter floor (slivers), and
-// a query is exact at every level its bound picks.
+// Guards surface_distance's grid levels: the fine grid takes the perimeter floor (slivers), a
+// query is exact at every level its bound picks, and builds that level only.
 #include "common/grid_levels.hpp"
 
 #include <gtest/gtest.h>
@@ -37,8 +37,8 @@ TEST(GridLevels, SliversTakeThePerimeterFloor) {
   EXPECT_LT(levels.finest().entries(), 200u);
 }
 
-TEST(GridLevels, EveryLevelGivesTheExactNearestFace) {
-  // A wavy 20 x 20 patch in a box five times its size: far points pick coarse levels.
+// A wavy 20 x 20 patch.
+Mesh wavy_patch() {
   Mesh mesh;
   constexpr int n = 20;
   std::vector<Mesh::VertexHandle> v;
@@ -53,6 +53,12 @@ TEST(GridLevels, EveryLevelGivesTheExactNearestFace) {
       mesh.add_face(v[a], v[a + 1], v[a + n + 2]);
       mesh.add_face(v[a], v[a + n + 2], v[a + n + 1]);
     }
+  return mesh;
+}
+
+TEST(GridLevels, EveryLevelGivesTheExactNearestFace) {
+  // In a box five times its size: far points pick coarse levels.
+  const Mesh mesh = wavy_patch();
   GridLevels levels(box(-2, 3), mesh);
   ASSERT_GT(levels.levels(), 3);
   std::mt19937 rng(5);
@@ -69,6 +75,18 @@ TEST(GridLevels, EveryLevelGivesTheExactNearestFace) {
       EXPECT_EQ(hit->face, finest->face);
     }
   }
+}
+
+// Each level lists every face: a query with no bound builds the coarsest, not those between.
+TEST(GridLevels, AQueryBuildsOnlyTheLevelItUses) {
+  const Mesh mesh = wavy_patch();
+  GridLevels levels(box(-2, 3), mesh);
+  ASSERT_GT(levels.levels(), 3);
+  EXPECT_EQ(levels.levels_built(), 1);
+  ASSERT_TRUE(levels.nearest(Point(0.5, 0.5, 2), std::numeric_limits<double>::infinity()));
+  EXPECT_EQ(levels.levels_built(), 2);
+  ASSERT_TRUE(levels.nearest(Point(0.5, 0.5, 0.2), 0));
+  EXPECT_EQ(levels.levels_built(), 2);
 }
 
 }  // namespace
