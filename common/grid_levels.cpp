@@ -6,15 +6,20 @@
 namespace meshcast::geometry {
 
 double GridLevels::fine_cell_size(const proto::Box& box, const Mesh& mesh) {
+  return fine_cell_size(box, mesh, surface_size(mesh));
+}
+
+double GridLevels::fine_cell_size(const proto::Box& box, const Mesh& mesh, const SurfaceSize& size) {
   // The perimeter too, not the area alone: slivers with next to no area would otherwise get
   // voxels so small that each is listed in millions of them (voxel_grid.hpp).
-  const auto size = surface_size(mesh);
   return VoxelGrid::cell_size_for(box, size.area, size.perimeter, kFiner * mesh.n_faces());
 }
 
-GridLevels::GridLevels(const proto::Box& box, const Mesh& mesh) : box_(box), mesh_(mesh) {
-  grids_.emplace_back(std::in_place, box, fine_cell_size(box, mesh));
-  grids_[0]->add_all(mesh);
+GridLevels::GridLevels(const proto::Box& box, const Mesh& mesh) : GridLevels(box, mesh, surface_size(mesh)) {}
+
+GridLevels::GridLevels(const proto::Box& box, const Mesh& mesh, const SurfaceSize& size) : box_(box), mesh_(mesh) {
+  grids_.emplace_back(std::in_place, box, fine_cell_size(box, mesh, size));
+  grids_[0]->fill(mesh);
   const auto dims = grids_[0]->dims();
   const int widest = std::max({dims[0], dims[1], dims[2]});
   // Coarser levels only while they still split the box (down to a few voxels across).
@@ -37,7 +42,7 @@ VoxelGrid& GridLevels::grid(int level) {
   auto& g = grids_[level];
   if (!g) {
     g.emplace(box_, cell(level));
-    g->add_all(mesh_);
+    g->fill(mesh_);
   }
   return *g;
 }

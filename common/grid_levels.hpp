@@ -28,9 +28,13 @@ class GridLevels {
 
   // `mesh` must outlive this, unchanged; every query point should lie in `box`.
   GridLevels(const proto::Box& box, const Mesh& mesh);
+  // With the mesh's surface_size known (on a large mesh a pass over it costs about as much as
+  // a tenth of the listing).
+  GridLevels(const proto::Box& box, const Mesh& mesh, const SurfaceSize& size);
   // The fine grid's voxel edge for `mesh` in `box`, the one the constructor uses: known
   // before any face is listed (a lost perimeter floor shows here, not as a listing that never ends).
   static double fine_cell_size(const proto::Box& box, const Mesh& mesh);
+  static double fine_cell_size(const proto::Box& box, const Mesh& mesh, const SurfaceSize& size);
 
   // Exact nearest face to p; `bound` is an upper bound on its distance (infinity if unknown).
   std::optional<FaceHit> nearest(const Point& p, double bound);

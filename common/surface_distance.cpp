@@ -32,15 +32,15 @@ struct OneSided {
   std::size_t samples = 0;
 };
 
-// Samples `from`, measures against `to` (through `grids`, built over `to`). The distance at a
-// point bounds the distance at a point q nearby (1-Lipschitz: d(q) <= d(p) + |q - p|); the
-// bound from the face's corners and its previous sample picks the grid level for q. Vertices
+// Samples `from` (of area `total_area`), measures against `to` (through `grids`, built over
+// `to`). The distance at a point bounds the distance at a point q nearby (1-Lipschitz:
+// d(q) <= d(p) + |q - p|); the bound from the face's corners and its previous sample picks
+// the grid level for q. Vertices
 // go in breadth-first order, so that each but the first of a component has a measured neighbour.
 // Faces of `from` with a sample farther than `far_limit` go to *far (when given).
-OneSided one_sided(const Mesh& from, const Mesh& to, GridLevels& grids, std::size_t target, double far_limit,
-                   std::vector<FarFaces::Face>* far) {
+OneSided one_sided(const Mesh& from, double total_area, const Mesh& to, GridLevels& grids, std::size_t target,
+                   double far_limit, std::vector<FarFaces::Face>* far) {
   OneSided out;
-  const double total_area = surface_size(from).area;
   if (to.n_faces() == 0) {
     out.max = out.rms = std::numeric_limits<double>::infinity();
     return out;
@@ -158,15 +158,18 @@ SurfaceDistance surface_distance(const Mesh& mesh, const Mesh& reference, std::s
   grow(box, reference, any);
   // Both grids span both meshes, so every sample lies inside the grid it queries (the grids
   // are short-lived; their memory does not matter here).
-  GridLevels to_reference(box, reference);
-  GridLevels to_mesh(box, mesh);
+  const SurfaceSize mesh_size = surface_size(mesh), reference_size = surface_size(reference);
+  GridLevels to_reference(box, reference, reference_size);
+  GridLevels to_mesh(box, mesh, mesh_size);
 
   SurfaceDistance out;
   out.diagonal = bounding_diagonal(reference);
   const double scale = out.diagonal > 0 ? 1.0 / out.diagonal : 1.0;
   const double far_limit = far ? far->limit * out.diagonal : 0.0;
-  const OneSided forward = one_sided(mesh, reference, to_reference, samples, far_limit, far ? &far->of_mesh : nullptr);
-  const OneSided backward = one_sided(reference, mesh, to_mesh, samples, far_limit, far ? &far->of_reference : nullptr);
+  const OneSided forward =
+      one_sided(mesh, mesh_size.area, reference, to_reference, samples, far_limit, far ? &far->of_mesh : nullptr);
+  const OneSided backward =
+      one_sided(reference, reference_size.area, mesh, to_mesh, samples, far_limit, far ? &far->of_reference : nullptr);
   out.hausdorff_to_reference = forward.max * scale;
   out.rms_to_reference = forward.rms * scale;
   out.hausdorff_from_reference = backward.max * scale;

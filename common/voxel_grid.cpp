@@ -394,6 +394,64 @@ void VoxelGrid::add_all(const Mesh& mesh) {
     if (!mesh.status(f).deleted()) add(mesh, f);
 }
 
+void VoxelGrid::fill(const Mesh& mesh) {
+  // A listing is one 64-bit word, voxel above face id; a grid too large for that is filled by add_all.
+  const std::uint64_t voxels = std::uint64_t(dims_[0]) * std::uint64_t(dims_[1]) * std::uint64_t(dims_[2]);
+  const int id_bits = std::max(1, int(std::bit_width(std::uint64_t(mesh.n_faces()))));
+  const int voxel_bits = std::bit_width(voxels);
+  if (entries_ != 0 || id_bits + voxel_bits > 64) return add_all(mesh);
+  std::vector<std::uint64_t> listed, sorted;
+  listed.reserve(2 * mesh.n_faces());
+  for (auto f : mesh.faces()) {
+    if (mesh.status(f).deleted()) continue;
+    const auto v = face_corners(mesh, f);
+    const auto id = std::uint64_t(f.idx());
+    for_each_voxel_of(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]),
+                      [&](std::size_t voxel) { listed.push_back(std::uint64_t(voxel) << id_bits | id); });
+  }
+  // Least significant digit first, 11 bits a pass over the voxel's bits: stable, so each voxel
+  // keeps its faces in face order, as add_all lists them.
+  constexpr int kDigit = 11;
+  constexpr std::uint64_t kMask = (1u << kDigit) - 1;
+  sorted.resize(listed.size());
+  std::vector<std::size_t> start(kMask + 2);
+  for (int shift = id_bits; shift < id_bits + voxel_bits; shift += kDigit) {
+    std::fill(start.begin(), start.end(), 0);
+    for (const auto l : listed) ++start[((l >> shift) & kMask) + 1];
+    for (std::size_t d = 1; d < start.size(); ++d) start[d] += start[d - 1];
+    for (const auto l : listed) sorted[start[(l >> shift) & kMask]++] = l;
+    listed.swap(sorted);
+  }
+  std::vector<std::uint64_t>().swap(sorted);
+  const auto voxel_of = [&](std::uint64_t l) { return l >> id_bits; };
+  const std::uint64_t id_mask = (std::uint64_t{1} << id_bits) - 1;
+  std::size_t distinct = 0;
+  for (std::size_t i = 0; i < listed.size(); ++i) distinct += i == 0 || voxel_of(listed[i]) != voxel_of(listed[i - 1]);
+  std::size_t slots = slots_.size();
+  while (slots * 3 / 4 < distinct + 1) slots *= 2;
+  if (slots > slots_.size()) rehash(slots);
+  blocks_.reserve(blocks_.size() + listed.size() / kBlockItems + distinct);
+  for (std::size_t i = 0; i < listed.size();) {
+    std::size_t end = i;
+    while (end < listed.size() && voxel_of(listed[end]) == voxel_of(listed[i])) ++end;
+    // Full blocks for the older listings, the newest in the head, partial, as push leaves them.
+    const std::size_t n = end - i, full = (n - 1) / kBlockItems;
+    std::uint32_t next = kNone;
+    for (std::size_t b = 0; b <= full; ++b) {
+      Block block;
+      block.next = next;
+      const std::size_t from = i + b * kBlockItems, to = b < full ? from + kBlockItems : end;
+      block.count = static_cast<std::uint32_t>(to - from);
+      for (std::size_t k = from; k < to; ++k) block.items[k - from] = static_cast<std::uint32_t>(listed[k] & id_mask);
+      next = static_cast<std::uint32_t>(blocks_.size());
+      blocks_.push_back(block);
+    }
+    head_slot(voxel_of(listed[i])) = next;
+    entries_ += n;
+    i = end;
+  }
+}
+
 double VoxelGrid::voxels_spanned(const Point& a, const Point& b, const Point& c) const {
   const auto [l, h] = cell_range(a, b, c);
   return double(h[0] - l[0] + 1) * (h[1] - l[1] + 1) * (h[2] - l[2] + 1);

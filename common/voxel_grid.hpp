@@ -71,6 +71,10 @@ class VoxelGrid {
   void add(const Mesh& mesh, Mesh::FaceHandle f);
   void remove(const Mesh& mesh, Mesh::FaceHandle f);
   void add_all(const Mesh& mesh);
+  // add_all into an empty grid, faster on a large mesh: the listings are sorted by voxel
+  // first, so that each voxel is looked up once and its blocks are written together. Takes
+  // 16 bytes per listing while it runs (the engine, bound in memory, uses add_all).
+  void fill(const Mesh& mesh);
   // Doubles the voxel edge and lists every face of `mesh` anew; false (nothing done) once
   // one voxel holds the whole box. Answers are exact at any resolution.
   bool coarsen(const Mesh& mesh);

@@ -203,6 +203,38 @@ TEST(VoxelGrid, AddAndRemoveKeepTheQueryExact) {
   EXPECT_FALSE(grid.nearest_face(mesh, Point(0.5, 0.5, 0)));
 }
 
+// fill lists each face where add_all does, in the same order, and leaves lists that add and
+// remove go on updating.
+TEST(VoxelGrid, FillListsWhatAddAllLists) {
+  const Mesh mesh = height_field(25);
+  VoxelGrid added(unit_box(), 0.013), filled(unit_box(), 0.013);
+  added.add_all(mesh);
+  filled.fill(mesh);
+  EXPECT_EQ(filled.entries(), added.entries());
+  const double h = added.cell_size();
+  for (double x = -0.01 + h / 2; x < 1.01; x += h)
+    for (double y = -0.01 + h / 2; y < 1.01; y += h)
+      for (double z = -0.2 + h / 2; z < 0.2; z += h)
+        ASSERT_EQ(filled.faces_at(Point(x, y, z)), added.faces_at(Point(x, y, z)));
+  std::vector<bool> present(mesh.n_faces(), true);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (auto f : mesh.faces())
+    if (u(rng) < 0.5) {
+      filled.remove(mesh, f);
+      present[f.idx()] = false;
+    }
+  for (int i = 0; i < 500; ++i) {
+    const Point p(u(rng), u(rng), 0.1 * u(rng));
+    const auto hit = filled.nearest_face(mesh, p);
+    ASSERT_TRUE(hit);
+    ASSERT_DOUBLE_EQ(hit->squared_distance, brute_face(mesh, p, &present));
+  }
+  for (auto f : mesh.faces())
+    if (present[f.idx()]) filled.remove(mesh, f);
+  EXPECT_EQ(filled.entries(), 0u);
+}
+
 // move() updates only the voxels that differ; the lists must end as a fresh add would leave them.
 TEST(VoxelGrid, MoveListsTheFaceExactlyWhereItNowLies) {
   VoxelGrid grid(unit_box(), 0.05);
