@@ -203,19 +203,24 @@ TEST(SessionTest, InTurnHandsOutEarlyPacketsInTheCarouselsOrder) {
   }
 }
 
-// A listener that stops before the broadcast comes round takes the rest with release_held.
-TEST(SessionTest, ReleaseHeldHandsOutWhatStillWaits) {
-  const auto stream = make_stream(12, 900, 100, 2);
-  const auto b = make_broadcast(stream, 1, 7);
+// An in_turn session that tuned in to `b` (j = 1) inside its vertex packets and listened to
+// just past the next base mesh; `delivered` gets the packets it handed out.
+Session tuned_in_to_past_the_base(const Broadcast& b, std::set<std::uint32_t>& delivered) {
   const std::size_t start = 1 + b.packets.announce.base_fragments + 4;
   SessionOptions options;
   options.early = EarlyPackets::in_turn;
   Session session(options);
-  std::set<std::uint32_t> delivered;
-  // From the tune-in to just past the next base mesh.
   for (std::size_t i = 0; i + start < b.cycle.size() + b.packets.announce.base_fragments + 3; ++i)
     for (const auto& p : session.push(b.cycle[(start + i) % b.cycle.size()]).vertices)
       EXPECT_TRUE(delivered.insert(p.packet_index).second);
+  return session;
+}
+
+// A listener that stops before the broadcast comes round takes the rest with release_held.
+TEST(SessionTest, ReleaseHeldHandsOutWhatStillWaits) {
+  const auto b = make_broadcast(make_stream(12, 900, 100, 2), 1, 7);
+  std::set<std::uint32_t> delivered;
+  Session session = tuned_in_to_past_the_base(b, delivered);
   ASSERT_EQ(session.state(), SessionState::building);
   EXPECT_GT(session.buffered_bytes(), 0u);
   const auto rest = session.release_held();
@@ -230,14 +235,8 @@ TEST(SessionTest, ReleaseHeldHandsOutWhatStillWaits) {
 TEST(SessionTest, SessionChangeHandsTheOldSessionsWaitingPacketsToTheOldModel) {
   const auto first = make_broadcast(make_stream(12, 900, 100, 2, "first"), 1, 7);
   const auto second = make_broadcast(make_stream(10, 700, 100, 7, "second"), 1, 8);
-  const std::size_t start = 1 + first.packets.announce.base_fragments + 4;
-  SessionOptions options;
-  options.early = EarlyPackets::in_turn;
-  Session session(options);
   std::set<std::uint32_t> delivered;
-  for (std::size_t i = 0; i + start < first.cycle.size() + first.packets.announce.base_fragments + 3; ++i)
-    for (const auto& p : session.push(first.cycle[(start + i) % first.cycle.size()]).vertices)
-      EXPECT_TRUE(delivered.insert(p.packet_index).second);
+  Session session = tuned_in_to_past_the_base(first, delivered);
   ASSERT_EQ(session.state(), SessionState::building);
   const std::uint32_t received = session.vertex_packets_received();
   ASSERT_LT(delivered.size(), received) << "some early packets wait for their turn";
