@@ -44,9 +44,9 @@ Row measure(const std::string& name, const Mesh& mesh) {
   Row row;
   row.model = name;
   row.vertices = mesh.n_vertices();
+  meshcast::server::DecomposeOptions options;
+  options.base_faces = kBaseFaces;
   {
-    meshcast::server::DecomposeOptions options;
-    options.base_faces = kBaseFaces;
     const auto cpu = std::clock();
     const auto d = meshcast::server::decompose(mesh, options);
     row.prep_cpu = double(std::clock() - cpu) / CLOCKS_PER_SEC;
@@ -55,8 +55,6 @@ Row measure(const std::string& name, const Mesh& mesh) {
     row.prep_faces = d.summary.base_faces;
   }
   {
-    meshcast::server::DecomposeOptions options;
-    options.base_faces = kBaseFaces;
     const auto cpu = std::clock();
     const auto d = meshcast::server::decompose_checked(mesh, options, meshcast::client::check_lossless,
                                                        meshcast::server::CheckOptions{});
