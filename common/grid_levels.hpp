@@ -14,10 +14,11 @@ namespace meshcast::geometry {
 // The fine grid (edge h) is sized by the resolution rule for kFiner × the face count; each
 // coarser one is built when a query first needs it, and only that one (a query with no bound
 // takes the coarsest: the levels in between cost a listing of every face each, 2-7 s in all
-// for a 3.3M-face mesh, and samples near the surface never use most of them). A nearest-face query is exact on any of them; only its
-// cost differs: on a grid of edge c a query whose answer lies at distance D scans about
-// (2D/c + 1)³ voxels, and each voxel lists about (c/h)² × 2.5 faces. So a query with a known
-// upper bound on D goes to the finest grid whose cell is at least D / kReach.
+// for a 3.3M-face mesh, and samples near the surface never use most of them). A nearest-face
+// query is exact on any of them; only its cost differs: on a grid of edge c a query whose
+// answer lies at distance D scans about (2D/c + 1)³ voxels, and each voxel lists about
+// (c/h)² × 2.5 faces. So a query with a known upper bound on D goes to the finest grid whose
+// cell is at least D / kReach.
 class GridLevels {
  public:
   // Voxels of ~2.5 face areas instead of 20, so a query near the surface tests a few faces
