@@ -1,20 +1,18 @@
 #include "common/stream_file_io.hpp"
 
-#include <cctype>
 #include <cstdint>
 #include <filesystem>
 #include <span>
 #include <utility>
 
+#include "common/mesh_formats/text_tokens.hpp"
 #include "common/read_file.hpp"
 #include "proto/stream_file.hpp"
 
 namespace meshcast::common {
 
 bool is_stream_file(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  for (auto& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return e == ".mcs";
+  return geometry::text::lower(std::filesystem::path(path).extension().string()) == ".mcs";
 }
 
 StreamLoad read_stream_file(const std::string& path) {
