@@ -9,6 +9,7 @@
 
 #include "common/cli_units.hpp"
 #include "common/logging.hpp"
+#include "common/mesh_formats/text_tokens.hpp"
 #include "common/tool_main.hpp"
 #include "common/units.hpp"
 #include "proto/datagram.hpp"
@@ -37,8 +38,8 @@ bool parse_number(const std::string& text, T* out) {
   return ec == std::errc{} && end == text.data() + text.size() && !text.empty();
 }
 
-bool parse_bool(std::string text, bool* out) {
-  std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
+bool parse_bool(const std::string& raw, bool* out) {
+  const std::string text = geometry::text::lower(raw);
   if (text == "1" || text == "true" || text == "yes" || text == "on") return *out = true, true;
   if (text == "0" || text == "false" || text == "no" || text == "off") return *out = false, true;
   return false;

@@ -125,6 +125,7 @@ TEST(ServerConfigTest, BadValuesAreOneLineErrors) {
   EXPECT_NE(with({"--cycles", "0"}).find("cycles must"), std::string::npos);
   EXPECT_NE(with({"--cycles", "two"}).find("cycles must"), std::string::npos);
   EXPECT_NE(with({"--loopback", "maybe"}).find("loopback"), std::string::npos);
+  EXPECT_EQ(with({"--loopback", "OFF"}), "");  // on/off, yes/no, true/false in any case
   EXPECT_NE(with({"--rebuild-tolerance", "-1"}).find("rebuild tolerance"), std::string::npos);
   EXPECT_NE(with({"--rebuild-tolerance", "much"}).find("rebuild tolerance"), std::string::npos);
   EXPECT_NE(with({"--check-rounds", "65"}).find("check rounds"), std::string::npos);
