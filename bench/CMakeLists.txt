@@ -25,3 +25,7 @@ target_compile_definitions(bench_rebuild PRIVATE MESHCAST_TEST_DATA="${CMAKE_BIN
 # with verification beside the same push without it (issue 9).
 add_executable(bench_signing ${CMAKE_CURRENT_SOURCE_DIR}/signing.cpp)
 target_link_libraries(bench_signing PRIVATE meshcast_client meshcast_server)
+
+# bench_loop: a mesh Loop-subdivided N times, as a file, for bench/orders (dense smooth models).
+add_executable(bench_loop ${CMAKE_CURRENT_SOURCE_DIR}/loop.cpp)
+target_link_libraries(bench_loop PRIVATE meshcast_common)
