@@ -21,8 +21,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const std::string out = argv[2];
-  const auto dot = out.rfind('.');
-  const auto format = geometry::parse_mesh_format(dot == std::string::npos ? "" : out.substr(dot));
+  const auto format = geometry::mesh_format_of(out);
   std::string error;
   const auto mesh = bench::loop_subdivided(std::move(load.mesh), std::atoi(argv[3]));
   if (!format || !geometry::write_mesh(mesh, out, *format, &error)) {

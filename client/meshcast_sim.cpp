@@ -174,7 +174,7 @@ int run(const Options& o) {
 
   if (!o.out.empty()) {
     if (!engine) throw std::runtime_error("no base mesh was received; nothing to write to " + o.out);
-    const auto format = geometry::parse_mesh_format(std::filesystem::path(o.out).extension().string());
+    const auto format = geometry::mesh_format_of(o.out);
     std::string error;
     if (!client::write_mesh_atomically(engine->mesh(), o.out, *format, &error)) throw std::runtime_error(error);
   }
@@ -231,9 +231,8 @@ int main(int argc, char** argv) {
       ->type_name("stream|random");
   app.add_option("--out", o.out, "write the rebuilt mesh here (.ply .obj .off .stl)")
       ->check([](const std::string& path) -> std::string {
-        return geometry::parse_mesh_format(std::filesystem::path(path).extension().string())
-                   ? std::string{}
-                   : "the output must end in .ply, .obj, .off or .stl: " + path;
+        return geometry::mesh_format_of(path) ? std::string{}
+                                              : "the output must end in .ply, .obj, .off or .stl: " + path;
       })
       ->type_name("FILE");
   app.add_option("--reference", o.reference,

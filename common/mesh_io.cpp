@@ -161,6 +161,10 @@ std::optional<MeshFormat> parse_mesh_format(std::string_view name) {
   return std::nullopt;
 }
 
+std::optional<MeshFormat> mesh_format_of(const std::string& path) {
+  return parse_mesh_format(std::filesystem::path(path).extension().string());
+}
+
 const char* extension(MeshFormat format) {
   switch (format) {
     case MeshFormat::ply: return "ply";
@@ -178,7 +182,7 @@ MeshLoad read_mesh(const std::string& path) {
     load.mesh = Mesh();
     return std::move(load);
   };
-  const auto format = parse_mesh_format(std::filesystem::path(path).extension().string());
+  const auto format = mesh_format_of(path);
   if (!format) return fail("unknown mesh format (expected .off, .obj, .ply or .stl)");
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return fail("no such file");

@@ -29,6 +29,8 @@ enum class MeshFormat { ply, obj, off, stl };
 
 // "ply", "obj", "off", "stl" (any case, an optional leading dot); nullopt otherwise.
 std::optional<MeshFormat> parse_mesh_format(std::string_view name);
+// The format a file name's extension names (parse_mesh_format of it).
+std::optional<MeshFormat> mesh_format_of(const std::string& path);
 // The file extension without the dot: "ply", "obj", "off", "stl".
 const char* extension(MeshFormat format);
 

@@ -146,6 +146,8 @@ TEST_F(MeshIo, FormatNames) {
   EXPECT_EQ(meshcast::geometry::parse_mesh_format("off"), MeshFormat::off);
   EXPECT_EQ(meshcast::geometry::parse_mesh_format("stl"), MeshFormat::stl);
   EXPECT_FALSE(meshcast::geometry::parse_mesh_format("vrml"));
+  EXPECT_EQ(meshcast::geometry::mesh_format_of("out/a.b/Model.PLY"), MeshFormat::ply);
+  EXPECT_FALSE(meshcast::geometry::mesh_format_of("out.d/model"));
   EXPECT_STREQ(meshcast::geometry::extension(MeshFormat::ply), "ply");
 }
 
