@@ -461,8 +461,7 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
   app.add_option("--verify-key", o.verify_key_path,
                  "accept only datagrams signed with this Ed25519 public key (meshcast-keygen); count the rest")
       ->type_name("FILE");
-  app.set_config("--config", "", "read options from this file (TOML or INI: key = value, keys as the long options)")
-      ->type_name("FILE");
+  common::add_config_option(app);
   if (!common::parse_or_help<UsageError>(app, argc, argv)) {
     *exit_code = 0;
     return std::nullopt;

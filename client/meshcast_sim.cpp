@@ -258,7 +258,7 @@ int main(int argc, char** argv) {
       ->type_name("FILE");
   app.add_option("--verify-key", o.verify_key, "accept only datagrams signed with this public key (as meshcast-client)")
       ->type_name("FILE");
-  app.set_config("--config", "", "read options from this file (TOML or INI)")->type_name("FILE");
+  common::add_config_option(app);
   return common::run_tool<UsageError, std::invalid_argument>("meshcast-sim", [&] {
     if (!common::parse_or_help<UsageError>(app, argc, argv)) return 0;
     common::setup_logging(o.log_level, "meshcast-sim");

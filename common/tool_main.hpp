@@ -19,6 +19,26 @@ namespace meshcast::common {
 constexpr int kExitFatal = 1;
 constexpr int kExitUsage = 2;
 
+// --config FILE: options from a TOML or INI file, keys as the long options. A key the tool
+// does not know is an error there as on the command line, so that a typo in a config file
+// does not pass unnoticed (CLI11 ignores such keys by default).
+inline void add_config_option(CLI::App& app) {
+  app.set_config("--config", "", "read options from this file (TOML or INI: key = value, keys as the long options)")
+      ->type_name("FILE");
+  app.allow_config_extras(CLI::config_extras_mode::error);
+}
+
+// CLI11's words for a key or [section] of a config file that no option takes ("INI was not
+// able to parse KEY", "SECTION.++"), in the tools' words; any other message as it is.
+inline std::string config_error_message(const std::string& what) {
+  const std::string prefix = "INI was not able to parse ", section = ".++";
+  if (what.rfind(prefix, 0) != 0) return what;
+  std::string key = what.substr(prefix.size());
+  if (key.size() > section.size() && key.compare(key.size() - section.size(), section.size(), section) == 0)
+    return "--config: no section [" + key.substr(0, key.size() - section.size()) + "] here: the options go at the top";
+  return "--config: unknown option '" + key + "'";
+}
+
 // Parses argv into `app`; false once --help has printed the help (the tool then exits 0).
 // A bad option throws Error with CLI11's one-line message.
 template <typename Error>
@@ -28,6 +48,8 @@ bool parse_or_help(CLI::App& app, int argc, const char* const* argv) {
   } catch (const CLI::CallForHelp&) {
     std::cout << app.help();
     return false;
+  } catch (const CLI::ConfigError& e) {
+    throw Error(config_error_message(e.what()));
   } catch (const CLI::ParseError& e) {
     throw Error(e.what());
   }

@@ -78,7 +78,7 @@ int prep(int argc, char** argv) {
       ->capture_default_str()
       ->check(common::log_level_validator());
   app.add_option("--inspect", inspect_path, "Print the header and counts of a stream file and exit");
-  app.set_config("--config", "", "Read options from an INI/TOML file (keys are the long option names)");
+  common::add_config_option(app);
 
   if (!common::parse_or_help<std::invalid_argument>(app, argc, argv)) return 0;
   common::setup_logging(log_level, kTool);

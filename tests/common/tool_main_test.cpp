@@ -62,6 +62,31 @@ TEST(ParseOrHelp, HelpPrintsAndStopsABadOptionThrows) {
   EXPECT_EQ(n, 4);
 }
 
+// A config file's keys are options like the command line's: a key no option takes, or a
+// [section] in a tool that has none, is an error that names it, not silently ignored.
+using ConfigFile = meshcast::testing::TempDirTest;
+
+TEST_F(ConfigFile, TakesOnlyTheToolsOptions) {
+  const auto parse = [&](const std::string& config) {
+    CLI::App app{"test tool", "tool"};
+    int n = 0;
+    app.add_option("--n", n, "a number");
+    meshcast::common::add_config_option(app);
+    const char* argv[] = {"tool", "--config", config.c_str()};
+    try {
+      parse_or_help<BadUsage>(app, 3, argv);
+    } catch (const BadUsage& e) {
+      return std::string(e.what());
+    }
+    return "n = " + std::to_string(n);
+  };
+  EXPECT_EQ(parse(write("good.toml", "n = 4\n")), "n = 4");
+  EXPECT_EQ(parse(write("typo.toml", "n = 4\nnn = 5\n")), "--config: unknown option 'nn'");
+  EXPECT_EQ(parse(write("section.ini", "[extra]\nn = 4\n")),
+            "--config: no section [extra] here: the options go at the top");
+  EXPECT_EQ(parse(write("value.toml", "n = four\n")), "Could not convert: --n = four");
+}
+
 // Runs a built tool through the shell (`shell_prefix` first: a ulimit, say) in the test's folder;
 // its exit code, with stdout and stderr in *out and *err.
 class ToolRunTest : public meshcast::testing::TempDirTest {
