@@ -1,57 +1,10 @@
 // meshcast-client's process shell: the socket thread (Asio: receiver, signals) and the
-// rebuild thread (session, engine, snapshots, status), with a bounded queue between them.
+// rebuild thread (client/rebuild_thread.hpp), with a bounded queue between them.
 #pragma once
 
-#include <atomic>
-#include <chrono>
-#include <cstdint>
-#include <optional>
-#include <stdexcept>
-#include <string>
-
-#include "client/region_of_interest.hpp"
-#include "client/session.hpp"
-#include "common/mesh_io.hpp"
-#include "common/multicast.hpp"
-#include "common/signing.hpp"
+#include "client/client_options.hpp"
 
 namespace meshcast::client {
-
-// A bad option or value: one line on stderr, exit 2.
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-enum class ExitWhen { never, base, complete };
-
-struct ClientOptions {
-  common::GroupEndpoint group;
-  std::string group_text;
-  std::string interface;
-  std::string out;
-  geometry::MeshFormat format = geometry::MeshFormat::ply;
-  std::optional<std::chrono::microseconds> snapshot_every;
-  std::string status_path;
-  std::string metrics_path;
-  std::chrono::microseconds status_every{1'000'000};
-  ExitWhen exit_when = ExitWhen::never;
-  std::optional<std::chrono::microseconds> timeout;
-  std::optional<RegionOfInterest> roi;
-  std::size_t buffer_bytes = 64u << 20;
-  EarlyPackets early = EarlyPackets::with_base;  // --early
-  int rcvbuf = 8 << 20;
-  std::size_t queue = 16384;
-  std::string log_level = "info";
-  std::string verify_key_path;
-  std::optional<common::PublicKey> verify_key;  // --verify-key: accept only datagrams it signed
-  bool check = false;  // --check: validate everything, print what would be done, join nothing
-};
-
-// nullopt with *exit_code = 0 after --help; throws UsageError for anything invalid.
-std::optional<ClientOptions> parse_command_line(int argc, const char* const* argv, int* exit_code);
-
-// "sphere:X,Y,Z,R" or "box:X0,Y0,Z0,X1,Y1,Z1"; throws UsageError.
-RegionOfInterest parse_roi(const std::string& text);
 
 // Exit codes of run().
 constexpr int kExitOk = 0;

@@ -10,6 +10,7 @@
 #include <asio/io_context.hpp>
 
 #include "client/client_daemon.hpp"
+#include "client/client_options.hpp"
 #include "common/logging.hpp"
 #include "common/multicast.hpp"
 #include "common/tool_main.hpp"

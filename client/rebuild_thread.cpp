@@ -1,0 +1,244 @@
+#include "client/rebuild_thread.hpp"
+
+#include <cstdio>
+
+#include <spdlog/spdlog.h>
+
+#include "client/event_slices.hpp"
+#include "common/sd_notify.hpp"
+
+namespace meshcast::client {
+namespace {
+
+double unix_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+RebuildThread::RebuildThread(const ClientOptions& options, WorkQueue& queue, const Intake& intake,
+                             const Receiver& receiver, Signals& signals)
+    : options_(options),
+      queue_(queue),
+      intake_(intake),
+      receiver_(receiver),
+      signals_(signals),
+      rebuilder_(options.roi),
+      snapshots_(options.out, options.format),
+      status_(options.status_path, options.metrics_path) {}
+
+Finish RebuildThread::run(Clock::time_point start) {
+  start_ = start;
+  started_at_ = unix_now() - std::chrono::duration<double>(Clock::now() - start).count();
+  next_status_ = start_;
+  next_snapshot_ = options_.snapshot_every ? start_ + *options_.snapshot_every : Clock::time_point::max();
+  const auto watchdog = common::watchdog_interval();
+  auto next_watchdog = start_;
+  Finish finish = Finish::stopped;
+  while (!signals_.stop.load()) {
+    // Apply what is queued, checking the clock and flags between items.
+    const auto until = Clock::now() + std::chrono::milliseconds(50);
+    while (auto work = next_piece()) {
+      apply(std::move(*work));
+      if (done() || signals_.stop.load() || Clock::now() >= until) break;
+    }
+    const auto now = Clock::now();
+    if (done()) {
+      finish = Finish::done;
+      break;
+    }
+    if (signals_.snapshot.exchange(false)) snapshot("SIGUSR1");
+    if (now >= next_snapshot_) {
+      if (changed_since_snapshot()) snapshot("periodic");
+      next_snapshot_ = now + *options_.snapshot_every;
+    }
+    if (now >= next_status_) {
+      write_status();
+      next_status_ = now + options_.status_every;
+    }
+    if (watchdog && now >= next_watchdog) {
+      common::notify_watchdog();
+      next_watchdog = now + *watchdog / 2;
+    }
+    if (options_.timeout && now - start_ >= *options_.timeout) {
+      spdlog::warn("timed out after {} s in state {}", std::chrono::duration<double>(now - start_).count(), state());
+      finish = Finish::timed_out;
+      break;
+    }
+  }
+  common::notify_stopping();
+  // On exit, whatever the reason: the last state of the model is on disk.
+  if (changed_since_snapshot()) snapshot("exit");
+  write_status();
+  return finish;
+}
+
+// The next piece of work: an event with many vertex packets (the early ones released with
+// the base mesh, or an old session's on a session change) is cut into slices, so that
+// signals, status and the watchdog are served between slices however large the release.
+std::optional<Work> RebuildThread::next_piece() {
+  if (pieces_.empty()) {
+    auto work = queue_.pop_for(std::chrono::milliseconds(20));
+    if (!work) return std::nullopt;
+    for (auto& slice : slice_event(std::move(work->event), kSlice)) {
+      Work piece{std::move(slice), std::nullopt};
+      if (piece.event.session_changed || piece.event.base) piece.announce = std::move(work->announce);
+      pieces_.push_back(std::move(piece));
+    }
+  }
+  Work piece = std::move(pieces_.front());
+  pieces_.pop_front();
+  return piece;
+}
+
+void RebuildThread::apply(Work&& work) {
+  const auto now = Clock::now();
+  if (work.event.session_changed) {
+    spdlog::info("session changed to {}", work.announce ? work.announce->model_name : std::string("?"));
+    // The old model's final snapshot, before the rebuild starts over.
+    if (rebuilder_.has_mesh() && changed_since_snapshot()) snapshot("session changed");
+    base_at_.reset();
+    complete_at_.reset();
+  }
+  if (work.announce) announce_ = *work.announce;
+  // The base snapshot is the bare base mesh, before the engine is set up and the early
+  // vertices go in.
+  const auto on_base = [&](const geometry::Mesh& base) {
+    base_at_ = now;
+    ++session_serial_;
+    spdlog::info("base mesh of {} complete: {} vertices, {} faces; {} vertices to come", announce_.model_name,
+                 announce_.base_vertices, announce_.base_faces, announce_.stream_vertices);
+    snapshot("base", base);
+    common::notify_status("building " + announce_.model_name);
+  };
+  const auto applied = rebuilder_.apply(std::move(work.event), work.announce ? &*work.announce : nullptr, on_base);
+  if (applied.complete) {
+    complete_at_ = Clock::now();
+    spdlog::info("model {} complete: {} vertices inserted", rebuilder_.model_name(),
+                 rebuilder_.engine()->stats().inserted);
+    if (changed_since_snapshot()) snapshot("complete");
+    write_status();
+  }
+}
+
+bool RebuildThread::done() const {
+  switch (options_.exit_when) {
+    case ExitWhen::base: return base_at_.has_value();
+    case ExitWhen::complete: return complete_at_.has_value();
+    case ExitWhen::never: return false;
+  }
+  return false;
+}
+
+std::string RebuildThread::state() const {
+  if (rebuilder_.complete()) return "complete";
+  if (rebuilder_.has_mesh()) return "building";
+  return std::string(
+      to_string(intake_.view().state == SessionState::listening ? SessionState::listening : SessionState::base));
+}
+
+bool RebuildThread::changed_since_snapshot() const {
+  if (!rebuilder_.has_mesh()) return false;
+  return !snapshot_of_ || snapshot_of_->first != session_serial_ ||
+         snapshot_of_->second != rebuilder_.vertices_applied();
+}
+
+void RebuildThread::snapshot(const char* why) {
+  if (rebuilder_.has_mesh()) snapshot(why, rebuilder_.mesh());
+}
+
+void RebuildThread::snapshot(const char* why, const geometry::Mesh& mesh) {
+  std::string error;
+  const auto path = snapshots_.write(mesh, rebuilder_.model_name(), &error);
+  if (!path) {
+    spdlog::error("snapshot ({}) failed: {}", why, error);
+    return;
+  }
+  last_snapshot_ = *path;
+  snapshot_of_ = {session_serial_, rebuilder_.vertices_applied()};
+  spdlog::info("snapshot ({}): {} ({} vertices)", why, *path, mesh.n_vertices());
+}
+
+std::optional<double> RebuildThread::since_start(const std::optional<Clock::time_point>& t) const {
+  if (!t) return std::nullopt;
+  return std::chrono::duration<double>(*t - start_).count();
+}
+
+std::optional<double> RebuildThread::unix_time(const std::optional<Clock::time_point>& t) const {
+  if (!t) return std::nullopt;
+  return started_at_ + std::chrono::duration<double>(*t - start_).count();
+}
+
+StatusReport RebuildThread::report() const {
+  const SessionView view = intake_.view();
+  StatusReport r;
+  if (view.id) {
+    char text[17];
+    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(*view.id));
+    r.session = text;
+  }
+  r.model = view.model;
+  r.state = state();
+  r.group = options_.group_text;
+  const auto& k = view.counters;
+  r.sessions = k.sessions;
+  r.vertices_received = view.vertices_received;
+  r.vertices_total = view.vertices_total;
+  if (const auto* engine = rebuilder_.engine()) {
+    r.vertices_inserted = engine->stats().inserted;
+    r.mesh_vertices = engine->mesh().n_vertices();
+    r.mesh_faces = engine->mesh().n_faces();
+    r.memory_bytes = engine->memory_bytes();
+  }
+  r.packets_received = k.packets_received + view.queue_drops;
+  r.packets_accepted = k.packets_accepted;
+  r.packets_duplicate = k.packets_duplicate;
+  r.packets_invalid = k.packets_invalid;
+  r.packets_other_session = k.packets_other_session;
+  r.packets_lost_estimate = k.packets_lost_estimate;
+  r.packets_buffer_dropped = k.packets_buffer_dropped;
+  r.packets_unsigned = k.packets_unsigned;
+  r.packets_forged = k.packets_forged;
+  r.queue_drops = view.queue_drops;
+  r.kernel_drops = receiver_.kernel_drops();
+  r.snapshots_written = snapshots_.written();
+  r.last_snapshot = last_snapshot_;
+  r.seconds_to_first_packet = since_start(view.first_packet);
+  r.seconds_to_base = since_start(base_at_);
+  r.seconds_to_complete = since_start(complete_at_);
+  r.started_at = started_at_;
+  r.updated_at = unix_now();
+  r.first_packet_at = unix_time(view.first_packet);
+  r.base_at = unix_time(base_at_);
+  r.complete_at = unix_time(complete_at_);
+  return r;
+}
+
+void RebuildThread::write_status() {
+  const auto r = report();
+  warn_if_falling_behind(r);
+  std::string error;
+  if (status_.enabled() && !status_.write(r, &error)) spdlog::warn("status: {}", error);
+  std::string line = r.state;
+  if (!r.model.empty()) line += " " + r.model;
+  if (r.vertices_total > 0)
+    line += ": " + std::to_string(r.vertices_received) + "/" + std::to_string(r.vertices_total) + " vertices";
+  line += ", " + std::to_string(r.packets_received) + " packets (" + std::to_string(r.packets_invalid) + " invalid)";
+  common::notify_status(line);
+}
+
+// Drops are counters in the status file; falling behind is worth a line in the log too, at
+// most one every kDropWarningEvery, with what was dropped since the last.
+void RebuildThread::warn_if_falling_behind(const StatusReport& r) {
+  const std::uint64_t queue = r.queue_drops - warned_queue_drops_, kernel = r.kernel_drops - warned_kernel_drops_;
+  const auto now = Clock::now();
+  if (queue + kernel == 0 || (warned_at_ && now - *warned_at_ < kDropWarningEvery)) return;
+  spdlog::warn("falling behind: {} datagrams dropped at the full queue (--queue) and {} by the kernel (--rcvbuf) "
+               "in the last {:.1f} s; later cycles bring them again",
+               queue, kernel, std::chrono::duration<double>(now - warned_at_.value_or(start_)).count());
+  warned_queue_drops_ = r.queue_drops;
+  warned_kernel_drops_ = r.kernel_drops;
+  warned_at_ = now;
+}
+
+}  // namespace meshcast::client

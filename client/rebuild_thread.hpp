@@ -1,0 +1,82 @@
+// The rebuild thread of meshcast-client: applies the queued work to the rebuilder, and
+// writes the snapshots and the status, serving signals, timers and the watchdog between
+// pieces of work.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "client/client_options.hpp"
+#include "client/intake.hpp"
+#include "client/rebuilder.hpp"
+#include "client/receiver.hpp"
+#include "client/snapshot_writer.hpp"
+#include "client/status_writer.hpp"
+
+namespace meshcast::client {
+
+// What the socket thread tells the rebuild thread: flags it sets from signal handlers.
+struct Signals {
+  std::atomic<bool> stop{false};
+  std::atomic<bool> snapshot{false};
+};
+
+// Why RebuildThread::run returned: told to stop, --exit-when reached, or --timeout.
+enum class Finish { stopped, done, timed_out };
+
+class RebuildThread {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  RebuildThread(const ClientOptions& options, WorkQueue& queue, const Intake& intake, const Receiver& receiver,
+                Signals& signals);
+
+  // Runs until stopped, done or timed out, then writes the final snapshot and status.
+  // `start` is the join, from which every seconds_to_* counts.
+  Finish run(Clock::time_point start);
+
+ private:
+  std::optional<Work> next_piece();
+  void apply(Work&& work);
+  bool done() const;
+  std::string state() const;
+  bool changed_since_snapshot() const;
+  void snapshot(const char* why);
+  void snapshot(const char* why, const geometry::Mesh& mesh);
+  std::optional<double> since_start(const std::optional<Clock::time_point>& t) const;
+  std::optional<double> unix_time(const std::optional<Clock::time_point>& t) const;
+  StatusReport report() const;
+  void write_status();
+  void warn_if_falling_behind(const StatusReport& r);
+
+  static constexpr std::size_t kSlice = 16;  // vertex packets per piece
+  static constexpr auto kDropWarningEvery = std::chrono::seconds(10);
+
+  const ClientOptions& options_;
+  WorkQueue& queue_;
+  std::deque<Work> pieces_;
+  const Intake& intake_;
+  const Receiver& receiver_;
+  Signals& signals_;
+  Rebuilder rebuilder_;
+  SnapshotWriter snapshots_;
+  StatusWriter status_;
+  proto::Announce announce_;
+  Clock::time_point start_;
+  double started_at_ = 0;  // start_ in Unix time
+  Clock::time_point next_status_, next_snapshot_;
+  std::optional<Clock::time_point> base_at_, complete_at_;
+  std::uint64_t warned_queue_drops_ = 0, warned_kernel_drops_ = 0;
+  std::optional<Clock::time_point> warned_at_;
+  std::uint64_t session_serial_ = 0;  // one per base mesh built
+  std::optional<std::pair<std::uint64_t, std::uint64_t>> snapshot_of_;  // session serial, vertices applied
+  std::string last_snapshot_;
+};
+
+}  // namespace meshcast::client

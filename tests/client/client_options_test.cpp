@@ -1,0 +1,163 @@
+// Guards meshcast-client's options: the defaults, every value read from the command line or a
+// config file, and the one-line errors for bad values (which the client turns into exit 2).
+#include "client/client_options.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "../temp_dir.hpp"
+
+using namespace meshcast::client;
+using namespace std::chrono_literals;
+
+namespace {
+
+std::vector<std::string> with_required(std::vector<std::string> args) {
+  args.insert(args.begin(), {"meshcast-client", "--group", "239.255.0.7:5007", "--out", "snapshots"});
+  return args;
+}
+
+ClientOptions parse(const std::vector<std::string>& args) {
+  std::vector<const char*> argv;
+  for (const auto& a : args) argv.push_back(a.c_str());
+  int exit_code = -1;
+  const auto options = parse_command_line(static_cast<int>(argv.size()), argv.data(), &exit_code);
+  EXPECT_TRUE(options);
+  EXPECT_EQ(exit_code, 0);
+  return options ? *options : ClientOptions{};
+}
+
+// The error for `args` after the required options (`with_required`), or for `args` as they are.
+std::string error_of(const std::vector<std::string>& args, bool add_required = true) {
+  try {
+    parse(add_required ? with_required(args) : args);
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(ClientOptionsTest, Defaults) {
+  const auto o = parse(with_required({}));
+  EXPECT_EQ(o.group_text, "239.255.0.7:5007");
+  EXPECT_EQ(o.out, "snapshots");
+  EXPECT_EQ(o.format, meshcast::geometry::MeshFormat::ply);
+  EXPECT_FALSE(o.snapshot_every);
+  EXPECT_EQ(o.status_every, 1s);
+  EXPECT_EQ(o.exit_when, ExitWhen::never);
+  EXPECT_FALSE(o.timeout);
+  EXPECT_FALSE(o.roi);
+  EXPECT_EQ(o.buffer_bytes, 64u << 20);
+  EXPECT_EQ(o.early, EarlyPackets::with_base);
+  EXPECT_EQ(o.rcvbuf, 8 << 20);
+  EXPECT_EQ(o.queue, 16384u);
+  EXPECT_EQ(o.log_level, "info");
+  EXPECT_FALSE(o.verify_key);
+  EXPECT_FALSE(o.check);
+}
+
+TEST(ClientOptionsTest, EveryValueIsRead) {
+  const auto o = parse(with_required({"--interface", "127.0.0.1", "--format", "obj", "--snapshot-every", "30s",
+                                      "--status", "s.json", "--metrics", "m.prom", "--status-every", "250ms",
+                                      "--exit-when", "complete", "--timeout", "2m", "--roi", "sphere:1,-2,3.5,0.25",
+                                      "--buffer", "1M", "--early", "in-turn", "--rcvbuf", "32M", "--queue", "99",
+                                      "--log-level", "debug", "--check"}));
+  EXPECT_EQ(o.interface, "127.0.0.1");
+  EXPECT_EQ(o.format, meshcast::geometry::MeshFormat::obj);
+  EXPECT_EQ(o.snapshot_every, 30s);
+  EXPECT_EQ(o.status_path, "s.json");
+  EXPECT_EQ(o.metrics_path, "m.prom");
+  EXPECT_EQ(o.status_every, 250ms);
+  EXPECT_EQ(o.exit_when, ExitWhen::complete);
+  EXPECT_EQ(o.timeout, 2min);
+  ASSERT_TRUE(o.roi);
+  EXPECT_EQ(o.roi->shape, RegionOfInterest::Shape::sphere);
+  EXPECT_EQ(o.roi->center, meshcast::geometry::Point(1, -2, 3.5));
+  EXPECT_EQ(o.roi->radius, 0.25);
+  EXPECT_EQ(o.buffer_bytes, 1u << 20);
+  EXPECT_EQ(o.early, EarlyPackets::in_turn);
+  EXPECT_EQ(o.rcvbuf, 32 << 20);
+  EXPECT_EQ(o.queue, 99u);
+  EXPECT_EQ(o.log_level, "debug");
+  EXPECT_TRUE(o.check);
+}
+
+TEST(ClientOptionsTest, IPv6Group) {
+  EXPECT_EQ(parse({"meshcast-client", "--group", "[ff15::7]:5007", "--out", "o"}).group_text, "[ff15::7]:5007");
+}
+
+TEST(ClientOptionsTest, RegionOfInterest) {
+  const auto box = parse_roi("box:0,-1,2,1,0,3");
+  EXPECT_EQ(box.shape, RegionOfInterest::Shape::box);
+  EXPECT_EQ(box.min, meshcast::geometry::Point(0, -1, 2));
+  EXPECT_EQ(box.max, meshcast::geometry::Point(1, 0, 3));
+  EXPECT_EQ(parse_roi("box:1,1,1,1,1,1").max, meshcast::geometry::Point(1, 1, 1));  // a point: min = max
+  for (const std::string bad :
+       {"sphere", "sphere:", "sphere:1,2,3", "sphere:1,2,3,0", "sphere:1,2,3,-1", "sphere:1,2,3,4,5", "sphere:1,2,3,4,",
+        "sphere:1,,3,4", "sphere:1,2,3,nan", "sphere:1,2,3,inf", "sphere:1,2,3,4x", "box:0,0,0,1,1", "box:1,0,0,0,1,1",
+        "cube:0,0,0,1,1,1"}) {
+    EXPECT_THROW(parse_roi(bad), UsageError) << bad;
+  }
+}
+
+TEST(ClientOptionsTest, BadValuesAreOneLine) {
+  EXPECT_EQ(error_of({"--snapshot-every", "0"}), "--snapshot-every must be above 0");
+  EXPECT_EQ(error_of({"--status-every", "0s"}), "--status-every must be above 0");
+  EXPECT_EQ(error_of({"--timeout", "0"}), "--timeout must be above 0");
+  EXPECT_EQ(error_of({"--rcvbuf", "2G"}), "--rcvbuf is at most 1G");
+  EXPECT_EQ(error_of({"--roi", "sphere:1,2,3,4,"}), "--roi: not a number: \"\"");
+  EXPECT_EQ(error_of({"--verify-key", "/nonexistent/key.pub"}).rfind("--verify-key: ", 0), 0u);
+  const std::vector<std::vector<std::string>> rejected_by_cli11 = {
+      {"--format", "xyz"},  {"--exit-when", "never"}, {"--early", "now"},     {"--queue", "0"},
+      {"--timeout", "-1s"}, {"--buffer", "lots"},     {"--log-level", "loud"}};
+  for (const auto& bad : rejected_by_cli11) {
+    const auto error = error_of(bad);
+    EXPECT_FALSE(error.empty()) << bad[0] << " " << bad[1];
+    EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+  }
+  EXPECT_EQ(error_of({"meshcast-client", "--out", "o", "--group", "10.0.0.1:5000"}, false),
+            "--group: not a multicast group: 10.0.0.1");
+  EXPECT_EQ(error_of({"meshcast-client", "--out", "o", "--group", "239.1.1.1"}, false),
+            "--group: group must be ADDR:PORT: 239.1.1.1");
+  EXPECT_EQ(error_of({"meshcast-client", "--out", "o"}, false), "--group is required");
+}
+
+TEST(ClientOptionsTest, HelpExitsZero) {
+  const char* help[] = {"meshcast-client", "--help"};
+  int exit_code = -1;
+  ::testing::internal::CaptureStdout();
+  EXPECT_FALSE(parse_command_line(2, help, &exit_code));
+  EXPECT_NE(::testing::internal::GetCapturedStdout().find("--early"), std::string::npos);
+  EXPECT_EQ(exit_code, 0);
+}
+
+// The config file takes the long options' names as keys; the command line wins over it.
+using ClientConfigFile = meshcast::testing::TempDirTest;
+
+TEST_F(ClientConfigFile, KeysAreTheLongOptions) {
+  const auto config = write("client.conf",
+                            "group = \"239.255.0.9:6000\"\nout = \"from-file\"\nearly = \"in-turn\"\n"
+                            "roi = \"box:0,0,0,1,1,1\"\nsnapshot-every = \"10s\"\n");
+  const auto o = parse({"meshcast-client", "--config", config, "--out", "from-command-line"});
+  EXPECT_EQ(o.group_text, "239.255.0.9:6000");
+  EXPECT_EQ(o.out, "from-command-line");
+  EXPECT_EQ(o.early, EarlyPackets::in_turn);
+  ASSERT_TRUE(o.roi);
+  EXPECT_EQ(o.roi->shape, RegionOfInterest::Shape::box);
+  EXPECT_EQ(o.snapshot_every, 10s);
+}
+
+TEST_F(ClientConfigFile, AnUnknownKeyIsAnError) {
+  const auto config = write("client.conf", "group = \"239.255.0.9:6000\"\nout = \"o\"\nsnapshot-evry = \"10s\"\n");
+  EXPECT_EQ(error_of({"--config", config}), "--config: unknown option 'snapshot-evry'");
+}
+
+TEST_F(ClientConfigFile, TheShippedExampleIsValid) {
+  const auto example = std::string(MESHCAST_SOURCE_DIR) + "/client/meshcast-client.conf.example";
+  const auto o = parse({"meshcast-client", "--config", example, "--out", "o"});
+  EXPECT_EQ(o.group_text, "239.255.0.1:5000");
+}
