@@ -206,22 +206,23 @@ int main(int argc, char** argv) {
       ->required()
       ->type_name("STREAM.mcs|MESH");
   app.add_option("--loss", o.loss, "fraction of datagrams lost, 0..1 (default 0)")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(common::finite_range(0.0, 1.0))
       ->type_name("P");
   app.add_option("--burst", o.burst, "lose in Gilbert-Elliott bursts of this mean length (default: independent)")
-      ->check(CLI::Range(1.0, 1e9))
+      ->check(common::finite_range(1.0, 1e9))
       ->type_name("L");
   app.add_option("--seed", o.seed, "seed of the loss pattern and of --order random (default 1)")->type_name("S");
   app.add_option("--j", o.j, "base-mesh repetitions per cycle (default 1)")
       ->check(CLI::Range(1u, 1u << 20))
       ->type_name("J");
   app.add_option("--tune-in", o.tune_in, "start listening at this fraction of the cycle, 0..1 (default 0)")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(common::finite_range(0.0, 1.0))
       ->type_name("FRACTION");
   app.add_option("--cycles", o.cycles, "listen for at most this many cycles (default 1)")
       ->check(CLI::Range(1u, 1u << 20))
       ->type_name("N");
-  app.add_option("--vertices", o.vertices, "broadcast only the first N stream vertices (a cut of the stream)")
+  app.add_option("--vertices", o.vertices,
+                 "broadcast only the first N stream vertices (a cut of the stream; 0: all, the default)")
       ->type_name("N");
   app.add_flag("--lossless-base", o.lossless_base,
                "spare ANNOUNCE and BASE datagrams from the loss: isolates the effect of lost vertices");
@@ -231,8 +232,12 @@ int main(int argc, char** argv) {
       ->type_name("stream|random");
   app.add_option("--out", o.out, "write the rebuilt mesh here (.ply .obj .off .stl)")
       ->check([](const std::string& path) -> std::string {
-        return geometry::mesh_format_of(path) ? std::string{}
-                                              : "the output must end in .ply, .obj, .off or .stl: " + path;
+        if (!geometry::mesh_format_of(path)) return "the output must end in .ply, .obj, .off or .stl: " + path;
+        // Checked before the run, not after it: a rebuild can take minutes.
+        const auto folder = std::filesystem::path(path).parent_path();
+        std::error_code ec;
+        if (!folder.empty() && !std::filesystem::is_directory(folder, ec)) return "no such folder: " + folder.string();
+        return {};
       })
       ->type_name("FILE");
   app.add_option("--reference", o.reference,

@@ -2,6 +2,7 @@
 // "--rate 10X" fails at parse time with CLI11's usual one-line message.
 #pragma once
 
+#include <cmath>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -32,6 +33,19 @@ inline CLI::Validator size_validator() {
         return parse_size(text) ? std::string{} : "not a size (e.g. 1200, 64k, 64M): " + text;
       },
       "SIZE");
+}
+
+// CLI::Range for a floating-point option, without its hole: NaN fails every comparison, so
+// CLI::Range lets "nan" through ("--loss nan" ran with no loss at all).
+inline CLI::Validator finite_range(double min, double max) {
+  const CLI::Validator range = CLI::Range(min, max);
+  return CLI::Validator(
+      [range](std::string& text) -> std::string {
+        double value = 0;
+        if (CLI::detail::lexical_cast(text, value) && std::isnan(value)) return "not a number: " + text;
+        return range(text);
+      },
+      range.get_description());
 }
 
 }  // namespace meshcast::common

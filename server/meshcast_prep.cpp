@@ -13,6 +13,7 @@
 
 #include "client/lossless_check.hpp"
 #include "common/atomic_file.hpp"
+#include "common/cli_units.hpp"
 #include "common/logging.hpp"
 #include "common/mesh_io.hpp"
 #include "common/stream_file_io.hpp"
@@ -65,7 +66,7 @@ int prep(int argc, char** argv) {
   app.add_option("--feature-angle", options.feature_angle_deg,
                  "Dihedral angle (degrees) above which an edge is a feature edge")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 180.0));
+      ->check(common::finite_range(0.0, 180.0));
   app.add_option("--quant-bits", options.quant_bits, "Bits per axis of the quantized positions")
       ->capture_default_str()
       ->check(CLI::Range(proto::kMinQuantBits, proto::kMaxQuantBits));

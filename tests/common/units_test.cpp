@@ -1,7 +1,10 @@
-// Guards the rate, duration and size parsers behind every command line and config file.
+// Guards the rate, duration and size parsers behind every command line and config file,
+// and the CLI11 validators made of them (common/cli_units.hpp).
 #include "common/units.hpp"
 
 #include <gtest/gtest.h>
+
+#include "common/cli_units.hpp"
 
 using namespace std::chrono_literals;
 using meshcast::common::parse_duration;
@@ -54,4 +57,27 @@ TEST(UnitsTest, FormatRate) {
   EXPECT_EQ(meshcast::common::format_rate(10e6), "10 Mbit/s");
   EXPECT_EQ(meshcast::common::format_rate(1.25e9), "1.25 Gbit/s");
   EXPECT_EQ(meshcast::common::format_rate(512), "512 bit/s");
+}
+
+// The validators as a tool sees them: a value in the range passes, anything else is one line.
+TEST(CliUnitsTest, FiniteRangeRefusesNaN) {
+  CLI::App app{"test", "tool"};
+  double loss = 0;
+  app.add_option("--loss", loss)->check(meshcast::common::finite_range(0.0, 1.0));
+  const auto parse = [&](const char* value) {
+    const char* argv[] = {"tool", "--loss", value};
+    try {
+      app.parse(3, argv);
+    } catch (const CLI::ParseError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(parse("0.25"), "");
+  EXPECT_EQ(loss, 0.25);
+  EXPECT_EQ(parse("1"), "");
+  EXPECT_EQ(parse("nan"), "--loss: not a number: nan");
+  EXPECT_EQ(parse("-NaN"), "--loss: not a number: -NaN");
+  EXPECT_NE(parse("1.5").find("not in range"), std::string::npos);
+  EXPECT_NE(parse("inf").find("not in range"), std::string::npos);
 }
