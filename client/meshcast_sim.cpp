@@ -27,6 +27,7 @@
 #include "common/tool_main.hpp"
 #include "proto/datagram.hpp"
 #include "proto/packetizer.hpp"
+#include "proto/stream_file.hpp"
 #include "server/carousel.hpp"
 #include "server/decompose/check_options_cli.hpp"
 
@@ -211,7 +212,9 @@ int main(int argc, char** argv) {
   app.add_option("--burst", o.burst, "lose in Gilbert-Elliott bursts of this mean length (default: independent)")
       ->check(common::finite_range(1.0, 1e9))
       ->type_name("L");
-  app.add_option("--seed", o.seed, "seed of the loss pattern and of --order random (default 1)")->type_name("S");
+  app.add_option("--seed", o.seed, "seed of the loss pattern and of --order random (default 1)")
+      ->check(common::not_negative())
+      ->type_name("S");
   app.add_option("--j", o.j, "base-mesh repetitions per cycle (default 1)")
       ->check(CLI::Range(1u, 1u << 20))
       ->type_name("J");
@@ -223,6 +226,7 @@ int main(int argc, char** argv) {
       ->type_name("N");
   app.add_option("--vertices", o.vertices,
                  "broadcast only the first N stream vertices (a cut of the stream; 0: all, the default)")
+      ->check(CLI::Range(std::size_t{0}, std::size_t{proto::kMaxStreamVertices}))
       ->type_name("N");
   app.add_flag("--lossless-base", o.lossless_base,
                "spare ANNOUNCE and BASE datagrams from the loss: isolates the effect of lost vertices");

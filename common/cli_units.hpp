@@ -48,4 +48,13 @@ inline CLI::Validator finite_range(double min, double max) {
       range.get_description());
 }
 
+// For a 64-bit unsigned option without a range: CLI11 reads "-1" into one as 2^64 - 1.
+inline CLI::Validator not_negative() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        return text.rfind('-', 0) == 0 ? "must not be negative: " + text : std::string{};
+      },
+      "");
+}
+
 }  // namespace meshcast::common

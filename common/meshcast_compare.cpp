@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "common/cli_units.hpp"
 #include "common/mesh_io.hpp"
 #include "common/surface_distance.hpp"
 #include "common/tool_main.hpp"
@@ -22,7 +23,8 @@ int compare(int argc, char** argv) {
   std::size_t samples = 0;
   app.add_option("MESH", mesh_path, "Mesh to measure (OFF, OBJ, PLY, STL)")->required();
   app.add_option("REFERENCE", reference_path, "Reference mesh")->required();
-  app.add_option("--samples", samples, "Surface samples per direction (0: from the face counts)");
+  app.add_option("--samples", samples, "Surface samples per direction (0: from the face counts)")
+      ->check(common::not_negative());
   if (!common::parse_or_help<std::invalid_argument>(app, argc, argv)) return 0;
   const auto mesh = geometry::read_mesh(mesh_path);
   if (!mesh.ok()) throw std::invalid_argument(mesh.error);

@@ -170,6 +170,8 @@ TEST_F(SimTest, BadUsageExitsTwo) {
   EXPECT_EQ(sim(kFandisk + " --out /nonexistent/rebuilt.ply").exit_code, 2);  // before the run, not after it
   EXPECT_EQ(sim(kFandisk + " --loss nan").exit_code, 2);
   EXPECT_EQ(sim(kFandisk + " --tune-in nan").exit_code, 2);
+  EXPECT_EQ(sim(kFandisk + " --seed -1").exit_code, 2);
+  EXPECT_EQ(sim(kFandisk + " --vertices -1").exit_code, 2);
   EXPECT_EQ(sim("/nonexistent/model.off").exit_code, 2);
   EXPECT_EQ(sim("--help").exit_code, 0);
 }

@@ -81,3 +81,14 @@ TEST(CliUnitsTest, FiniteRangeRefusesNaN) {
   EXPECT_NE(parse("1.5").find("not in range"), std::string::npos);
   EXPECT_NE(parse("inf").find("not in range"), std::string::npos);
 }
+
+TEST(CliUnitsTest, NotNegativeRefusesWhatCli11WouldWrap) {
+  CLI::App app{"test", "tool"};
+  std::uint64_t seed = 0;
+  app.add_option("--seed", seed)->check(meshcast::common::not_negative());
+  const char* wrapped[] = {"tool", "--seed", "-1"};
+  EXPECT_THROW(app.parse(3, wrapped), CLI::ValidationError);
+  const char* top[] = {"tool", "--seed", "18446744073709551615"};
+  app.parse(3, top);
+  EXPECT_EQ(seed, 18446744073709551615u);
+}
