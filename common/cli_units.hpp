@@ -1,5 +1,6 @@
 // CLI11 validators for the quantities of common/units.hpp, so that a malformed
-// "--rate 10X" fails at parse time with CLI11's usual one-line message.
+// "--rate 10X" fails at parse time with CLI11's usual one-line message, and for the two
+// holes CLI11 leaves in numbers (NaN in a range, a negative count wrapped around).
 #pragma once
 
 #include <cmath>
