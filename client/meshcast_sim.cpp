@@ -18,6 +18,7 @@
 #include "client/rebuilder.hpp"
 #include "client/session.hpp"
 #include "client/snapshot_writer.hpp"
+#include "common/atomic_file.hpp"
 #include "common/cli_units.hpp"
 #include "common/logging.hpp"
 #include "common/mesh_io.hpp"
@@ -237,11 +238,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", o.out, "write the rebuilt mesh here (.ply .obj .off .stl)")
       ->check([](const std::string& path) -> std::string {
         if (!geometry::mesh_format_of(path)) return "the output must end in .ply, .obj, .off or .stl: " + path;
-        // Checked before the run, not after it: a rebuild can take minutes.
-        const auto folder = std::filesystem::path(path).parent_path();
-        std::error_code ec;
-        if (!folder.empty() && !std::filesystem::is_directory(folder, ec)) return "no such folder: " + folder.string();
-        return {};
+        return common::unwritable_file(path);  // before the run, not after it: a rebuild can take minutes
       })
       ->type_name("FILE");
   app.add_option("--reference", o.reference,

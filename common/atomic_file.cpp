@@ -41,6 +41,15 @@ std::string temporary_path(const std::string& path) {
   return (p.parent_path() / name).string();
 }
 
+std::string unwritable_file(const std::string& path) {
+  const std::filesystem::path p(path);
+  std::error_code ec;
+  if (std::filesystem::is_directory(p, ec)) return "a folder, not a file";
+  const auto folder = p.parent_path();
+  if (!folder.empty() && !std::filesystem::is_directory(folder, ec)) return "no such folder: " + folder.string();
+  return "";
+}
+
 bool sync_path(const std::string& path, std::string* error) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return fail(error, "cannot open " + path);

@@ -19,6 +19,11 @@ bool sync_path(const std::string& path, std::string* error);
 // Makes the finished, closed file at `temporary` durable and renames it to `path`.
 bool publish(const std::string& temporary, const std::string& path, std::string* error);
 
+// What keeps write_file_atomically (or publish) from creating `path`, checked before the work
+// that makes its content: "" if `path` could be written, else why not ("no such folder: DIR",
+// "a folder, not a file").
+std::string unwritable_file(const std::string& path);
+
 // `content` into `path` (mode 0644), atomically: a hidden temporary file of a unique name
 // beside it (".<name>.tmp-XXXXXX", so two writers of one path never share one), fsync,
 // rename, directory fsync. On failure `path` is as it was and no temporary file is left.

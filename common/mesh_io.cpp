@@ -184,8 +184,7 @@ MeshLoad read_mesh(const std::string& path) {
   };
   const auto format = mesh_format_of(path);
   if (!format) return fail("unknown mesh format (expected .off, .obj, .ply or .stl)");
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return fail("no such file");
+  if (const auto why = common::unreadable_file(path); !why.empty()) return fail(why);
   std::string bytes;
   if (!common::read_file(path, &bytes)) return fail("cannot open file");
   if (bytes.empty()) return fail("empty file");

@@ -1,5 +1,6 @@
 #include "common/read_file.hpp"
 
+#include <filesystem>
 #include <fstream>
 
 namespace meshcast::common {
@@ -12,6 +13,15 @@ bool read_file(const std::string& path, std::string* bytes) {
   bytes->resize(static_cast<std::size_t>(size));
   in.seekg(0);
   return static_cast<bool>(in.read(bytes->data(), size));
+}
+
+std::string unreadable_file(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (std::filesystem::is_regular_file(status)) return "";
+  if (std::filesystem::is_directory(status)) return "a folder, not a file";
+  if (std::filesystem::exists(status)) return "not a regular file";
+  return "no such file";
 }
 
 }  // namespace meshcast::common

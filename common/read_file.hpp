@@ -10,4 +10,8 @@ namespace meshcast::common {
 // std::bad_alloc instead. False if it cannot be opened or read.
 bool read_file(const std::string& path, std::string* bytes);
 
+// What keeps `path` from being read as a file, in a few words ("no such file", "a folder,
+// not a file"), or "" if it is a regular file.
+std::string unreadable_file(const std::string& path);
+
 }  // namespace meshcast::common

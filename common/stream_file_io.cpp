@@ -17,6 +17,10 @@ bool is_stream_file(const std::string& path) {
 
 StreamLoad read_stream_file(const std::string& path) {
   StreamLoad load;
+  if (auto why = unreadable_file(path); !why.empty()) {
+    load.error = std::move(why);
+    return load;
+  }
   std::string bytes;
   if (!read_file(path, &bytes)) {
     load.error = "cannot open file";

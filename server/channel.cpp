@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/mesh_io.hpp"
+#include "common/read_file.hpp"
 #include "common/multicast.hpp"
 #include "common/signing.hpp"
 #include "common/stream_file_io.hpp"
@@ -24,8 +25,8 @@ std::size_t header_overhead(const ChannelConfig& config) {
 proto::Stream load_stream(const ChannelConfig& config, std::string* origin, const std::atomic<bool>* stop,
                           const LosslessCheck& check) {
   const auto& path = config.model;
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw ConfigError("cannot read model " + path + ": no such file");
+  if (const auto why = common::unreadable_file(path); !why.empty())
+    throw ConfigError("cannot read model " + path + ": " + why);
   if (common::is_stream_file(path)) {
     auto load = common::read_stream_file(path);
     if (!load.ok()) throw ConfigError("cannot read model " + path + ": " + load.error);

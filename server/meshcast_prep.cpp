@@ -59,7 +59,8 @@ int prep(int argc, char** argv) {
   std::string mesh_path, out_path, inspect_path, log_level = "info";
   server::DecomposeOptions options;
   app.add_option("MESH", mesh_path, "Input mesh (.off, .obj, .ply, .stl)");
-  app.add_option("-o,--output", out_path, "Output stream file (.mcs)");
+  app.add_option("-o,--output", out_path, "Output stream file (.mcs)")
+      ->check(CLI::Validator(common::unwritable_file, ""));  // before the decomposition, which can take a minute
   app.add_option("--base-faces", options.base_faces, "Target face count of the base mesh")
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 30));

@@ -47,6 +47,18 @@ TEST_F(AtomicFileTest, AFailedWriteLeavesNothingBehind) {
   EXPECT_TRUE(fs::is_directory(dir_ / "taken" / "inside"));
 }
 
+// What the tools check before long work whose result goes to `path` (meshcast-prep -o,
+// meshcast-sim --out): the two failures above, named before anything is written.
+TEST_F(AtomicFileTest, SaysBeforehandWhyAPathCannotBeWritten) {
+  EXPECT_EQ(unwritable_file((dir_ / "out.mcs").string()), "");
+  EXPECT_EQ(unwritable_file("out.mcs"), "");  // the working folder
+  EXPECT_EQ(unwritable_file((dir_ / "no" / "out.mcs").string()), "no such folder: " + (dir_ / "no").string());
+  fs::create_directories(dir_ / "taken");
+  EXPECT_EQ(unwritable_file((dir_ / "taken").string()), "a folder, not a file");
+  std::ofstream(dir_ / "plain") << "x";
+  EXPECT_EQ(unwritable_file((dir_ / "plain" / "out.mcs").string()), "no such folder: " + (dir_ / "plain").string());
+}
+
 // A writer killed between mkostemp and rename leaves its temporary: old ones of the same
 // path go, a fresh one (a live writer's) and other files stay.
 TEST_F(AtomicFileTest, RemovesOnlyStaleTemporariesOfThePath) {

@@ -127,6 +127,11 @@ TEST_F(MeshIo, RejectsEmptyAndUnknown) {
   EXPECT_FALSE(meshcast::geometry::read_mesh(write("mesh.xyz", kSquare)).ok());
   EXPECT_FALSE(meshcast::geometry::read_mesh((dir_ / "missing.off").string()).ok());
   EXPECT_FALSE(meshcast::geometry::read_mesh(write("garbage.off", "hello world\n")).ok());
+  std::filesystem::create_directories(dir_ / "folder.off");
+  EXPECT_EQ(meshcast::geometry::read_mesh((dir_ / "folder.off").string()).error,
+            (dir_ / "folder.off").string() + ": a folder, not a file");
+  EXPECT_EQ(meshcast::geometry::read_mesh((dir_ / "missing.off").string()).error,
+            (dir_ / "missing.off").string() + ": no such file");
 }
 
 TEST_F(MeshIo, DropsIsolatedVerticesAndZeroAreaFaces) {

@@ -34,7 +34,9 @@ TEST_F(StreamFileIo, ReadsWhatWasWritten) {
 }
 
 TEST_F(StreamFileIo, AMissingOrBrokenFileSaysWhich) {
-  EXPECT_EQ(read_stream_file((dir_ / "none.mcs").string()).error, "cannot open file");
+  EXPECT_EQ(read_stream_file((dir_ / "none.mcs").string()).error, "no such file");
+  std::filesystem::create_directories(dir_ / "folder.mcs");
+  EXPECT_EQ(read_stream_file((dir_ / "folder.mcs").string()).error, "a folder, not a file");
   const auto bytes = proto::encode_stream_file(proto::testing::make_stream(50));
   const auto path = write("cut.mcs", std::string(bytes.begin(), bytes.begin() + 40));
   const auto load = read_stream_file(path);

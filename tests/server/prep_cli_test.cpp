@@ -89,7 +89,12 @@ TEST_F(PrepCli, BadUsageExits2) {
   EXPECT_EQ(prep(model + " -o " + (dir_ / "a.mcs").string() + " --no-such-option").code, 2);
   EXPECT_EQ(prep(model + " -o " + (dir_ / "a.mcs").string() + " --rebuild-tolerance -1").code, 2);
   EXPECT_EQ(prep(model + " -o " + (dir_ / "a.mcs").string() + " --check-rounds many").code, 2);
-  EXPECT_EQ(prep(model + " -o " + (dir_ / "no/such/dir/a.mcs").string()).code, 2);
+  EXPECT_EQ(prep(model + " -o " + (dir_ / "a.mcs").string() + " --rebuild-tolerance nan").code, 2);
+  // An output that cannot be written is said before the decomposition, not after it: one line.
+  const auto no_folder = prep(model + " -o " + (dir_ / "no/such/dir/a.mcs").string());
+  EXPECT_EQ(no_folder.code, 2);
+  EXPECT_EQ(no_folder.err, "meshcast-prep: --output: no such folder: " + (dir_ / "no/such/dir").string() + "\n");
+  EXPECT_EQ(prep(model + " -o " + dir_.string()).err, "meshcast-prep: --output: a folder, not a file\n");
   EXPECT_EQ(files(), 0u);
   EXPECT_EQ(prep("--inspect " + model).code, 2);
   const auto help = prep("--help");
