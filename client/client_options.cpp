@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "client/early_option.hpp"
+#include "common/atomic_file.hpp"
 #include "common/cli_units.hpp"
 #include "common/tool_main.hpp"
 #include "common/units.hpp"
@@ -121,6 +122,11 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
   const auto rcv = *common::parse_size(rcvbuf);
   if (rcv > (1u << 30)) throw UsageError("--rcvbuf is at most 1G");
   o.rcvbuf = static_cast<int>(rcv);
+  // Rewritten every --status-every: a path that cannot be written would fail each time.
+  for (const auto& [option, path] : {std::pair{"--status", o.status_path}, std::pair{"--metrics", o.metrics_path}}) {
+    if (path.empty()) continue;
+    if (const auto why = common::unwritable_file(path); !why.empty()) throw UsageError(option + (": " + why));
+  }
   if (!o.verify_key_path.empty()) {
     try {
       o.verify_key = common::load_public_key(o.verify_key_path);

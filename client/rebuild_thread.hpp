@@ -57,6 +57,7 @@ class RebuildThread {
 
   static constexpr std::size_t kSlice = 16;  // vertex packets per piece
   static constexpr auto kDropWarningEvery = std::chrono::seconds(10);
+  static constexpr auto kStatusWarningEvery = std::chrono::seconds(60);
 
   const ClientOptions& options_;
   WorkQueue& queue_;
@@ -77,6 +78,7 @@ class RebuildThread {
   std::uint64_t session_serial_ = 0;  // one per base mesh built
   std::optional<std::pair<std::uint64_t, std::uint64_t>> snapshot_of_;  // session serial, vertices applied
   std::string last_snapshot_;
+  std::optional<Clock::time_point> status_warned_at_;  // set while status writes fail
 };
 
 }  // namespace meshcast::client

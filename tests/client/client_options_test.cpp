@@ -151,6 +151,15 @@ TEST_F(ClientConfigFile, KeysAreTheLongOptions) {
   EXPECT_EQ(o.snapshot_every, 10s);
 }
 
+// Status and metrics are rewritten every second: a path that cannot be written is refused at
+// the start rather than failing at each rewrite.
+TEST_F(ClientConfigFile, StatusAndMetricsPathsMustBeWritable) {
+  EXPECT_EQ(error_of({"--status", dir_.string()}), "--status: a folder, not a file");
+  EXPECT_EQ(error_of({"--metrics", (dir_ / "no" / "m.prom").string()}),
+            "--metrics: no such folder: " + (dir_ / "no").string());
+  EXPECT_EQ(parse(with_required({"--status", (dir_ / "s.json").string()})).status_path, (dir_ / "s.json").string());
+}
+
 TEST_F(ClientConfigFile, AnUnknownKeyIsAnError) {
   const auto config = write("client.conf", "group = \"239.255.0.9:6000\"\nout = \"o\"\nsnapshot-evry = \"10s\"\n");
   EXPECT_EQ(error_of({"--config", config}), "--config: unknown option 'snapshot-evry'");
