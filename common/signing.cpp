@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sodium.h>
@@ -48,8 +49,13 @@ int hex_digit(char c) {
 
 // The 32 key bytes of a key file tagged `tag`.
 std::array<std::uint8_t, 32> read_key_file(const std::string& path, const char* tag, const char* what) {
+  const auto cannot_read = [&](const std::string& why) {
+    return KeyFileError("cannot read " + std::string(what) + " key file " + path + ": " + why);
+  };
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw cannot_read("a folder, not a file");  // opens, reads nothing
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw KeyFileError("cannot read " + std::string(what) + " key file " + path + ": " + std::strerror(errno));
+  if (!in) throw cannot_read(std::strerror(errno));
   // A key file is one short line; anything much longer is not one (and is not read whole).
   std::string text(200, '\0');
   in.read(text.data(), static_cast<std::streamsize>(text.size()));

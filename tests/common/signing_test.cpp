@@ -176,6 +176,9 @@ TEST_F(KeyFileTest, BadFilesAreOneClearError) {
     return std::string("no error");
   };
   EXPECT_NE(message([&] { load_signing_key(path("missing")); }).find("cannot read"), std::string::npos);
+  std::filesystem::create_directories(path("folder"));
+  EXPECT_EQ(message([&] { load_public_key(path("folder")); }),
+            "cannot read public key file " + path("folder") + ": a folder, not a file");
   EXPECT_NE(message([&] { load_signing_key(path("short")); }).find("31 bytes, not 32"), std::string::npos);
   EXPECT_NE(message([&] { load_public_key(path("long")); }).find("64 bytes, not 32"), std::string::npos);
   EXPECT_NE(message([&] { load_public_key(path("nothex")); }).find("hex digit"), std::string::npos);
