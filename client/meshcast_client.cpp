@@ -30,6 +30,17 @@ void check_folder(const std::string& option, const fs::path& folder, bool create
   if (::access(at.c_str(), W_OK | X_OK) != 0) throw UsageError(option + ": cannot write in " + at.string());
 }
 
+// The folders the client writes in, before it joins: one it cannot write in is the user's to
+// fix now, not an error at each snapshot or status rewrite once the broadcast is heard.
+void prepare_folders(const meshcast::client::ClientOptions& o) {
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec) throw UsageError("--out: cannot create " + o.out + ": " + ec.message());
+  check_folder("--out", o.out, false);
+  if (!o.status_path.empty()) check_folder("--status", fs::path(o.status_path).parent_path(), false);
+  if (!o.metrics_path.empty()) check_folder("--metrics", fs::path(o.metrics_path).parent_path(), false);
+}
+
 std::string seconds(std::chrono::microseconds t) {
   char text[32];
   std::snprintf(text, sizeof text, "%g s", static_cast<double>(t.count()) / 1e6);
@@ -71,6 +82,7 @@ int main(int argc, char** argv) {
     const auto options = client::parse_command_line(argc, argv, &exit_code);
     if (!options) return exit_code;
     if (options->check) return check(*options);
+    prepare_folders(*options);
     common::setup_logging(options->log_level, "meshcast-client");
     return client::run_client(*options);
   });

@@ -1,9 +1,11 @@
 // Guards meshcast-client's options: the defaults, every value read from the command line or a
-// config file, and the one-line errors for bad values (which the client turns into exit 2).
+// config file, and the one-line errors for bad values and unusable folders (exit 2).
 #include "client/client_options.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -169,4 +171,22 @@ TEST_F(ClientConfigFile, TheShippedExampleIsValid) {
   const auto example = std::string(MESHCAST_SOURCE_DIR) + "/client/meshcast-client.conf.example";
   const auto o = parse({"meshcast-client", "--config", example, "--out", "o"});
   EXPECT_EQ(o.group_text, "239.255.0.1:5000");
+}
+
+// Before it joins, the client makes its --out folder and checks the folders it writes in: one
+// it cannot use is exit 2 at once, not an error at the first snapshot minutes later.
+using ClientStart = meshcast::testing::TempDirTest;
+
+TEST_F(ClientStart, AnOutFolderThatCannotBeMadeIsExit2BeforeJoining) {
+  const auto file = write("plain-file", "x");
+  const auto err = (dir_ / "stderr.txt").string();
+  const auto run = [&](const std::string& out) {
+    const std::string command = std::string(MESHCAST_BIN_DIR) + "/meshcast-client --group 239.255.0.7:5007 " +
+                                "--interface 127.0.0.1 --timeout 5s --out " + out + " 2>" + err;
+    const int status = std::system(command.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  EXPECT_EQ(run(file + "/snapshots"), 2);
+  EXPECT_EQ(slurp(err), "meshcast-client: --out: cannot create " + file + "/snapshots: Not a directory\n");
+  EXPECT_EQ(run(file), 2);
 }
