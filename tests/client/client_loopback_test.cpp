@@ -1,5 +1,5 @@
-// Guards the daemons together on loopback multicast: late tune-in, loss, server restart, SIGTERM, noise, and a rebuild
-// that falls behind.
+// Guards the daemons together on loopback multicast: late tune-in, loss, server restart, SIGTERM, noise, a rebuild
+// that falls behind, and a status file that cannot be rewritten for a while.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -294,6 +294,34 @@ TEST_F(SlowRebuildLoopbackTest, DropsAtAFullQueueAreCountedAndLogged) {
   EXPECT_LE(count_warnings(), 1 + static_cast<std::size_t>(seconds / 10)) << log_of(dir_ / "c.log");
   EXPECT_NE(log_of(dir_ / "c.log").find("datagrams dropped at the full queue (--queue)"), std::string::npos);
   EXPECT_EQ(srv->stop(), 0);
+}
+
+class StatusFailureLoopbackTest : public LoopbackFixture {};
+
+// The status file's folder goes away under a running client (an unmounted volume, say) and
+// comes back: one warning when the rewrites start failing, not one per rewrite (every 100 ms
+// here), and one line when they work again.
+TEST_F(StatusFailureLoopbackTest, AFailingRewriteIsLoggedWhenItStartsAndWhenItEnds) {
+  const auto folder = dir_ / "run";
+  const auto status = folder / "status.json";
+  fs::create_directories(folder);
+  Process cl({kBin + "/meshcast-client", "--group", group_, "--interface", "127.0.0.1", "--out", (dir_ / "c").string(),
+              "--status", status.string(), "--status-every", "100ms", "--timeout", "3s"},
+             (dir_ / "c.log").string());
+  ASSERT_TRUE(wait_status(status, [](const auto&) { return true; }, 10s).is_object()) << log_of(dir_ / "c.log");
+  fs::remove_all(folder);
+  std::this_thread::sleep_for(1s);  // about 10 rewrites fail
+  fs::create_directories(folder);
+  EXPECT_EQ(cl.wait(20s), 3);  // no server: it times out
+  const std::string log = log_of(dir_ / "c.log");
+  const auto count = [&](const std::string& text) {
+    std::size_t n = 0;
+    for (auto at = log.find(text); at != std::string::npos; at = log.find(text, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("warning: status: "), 1u) << log;
+  EXPECT_EQ(count("status: written again"), 1u) << log;
+  EXPECT_TRUE(read_json(status).is_object());
 }
 
 }  // namespace
