@@ -16,6 +16,7 @@
 #include <fstream>
 #include <iterator>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -23,7 +24,9 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "bench/support/bench_cli.hpp"
 #include "bench/support/loop_subdivided.hpp"
+#include "common/cli_units.hpp"
 #include "common/mesh_io.hpp"
 #include "common/stream_file_io.hpp"
 #include "proto/datagram.hpp"
@@ -74,10 +77,7 @@ meshcast::proto::Stream large_stream(const std::string& data, const fs::path& ca
                 load.ok() ? "has other flip parameters" : load.error.c_str());
   }
   auto loaded = meshcast::geometry::read_mesh(data + "/armadillo.off");
-  if (!loaded.ok()) {
-    std::fprintf(stderr, "%s\n", loaded.error.c_str());
-    std::exit(2);
-  }
+  if (!loaded.ok()) throw std::invalid_argument(loaded.error);
   const Mesh big = meshcast::bench::loop_subdivided(std::move(loaded.mesh), 3);
   std::printf("prepared armadillo.off x Loop^3: %zu vertices, %zu faces ... ", big.n_vertices(), big.n_faces());
   std::fflush(stdout);
@@ -137,15 +137,12 @@ double number(const nlohmann::json& j, const char* key) {
   return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : -1.0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int benchmark(double timeout_s) {
   spdlog::set_level(spdlog::level::warn);
   const std::string bin = MESHCAST_BIN_DIR;
   const std::string data = MESHCAST_TEST_DATA;
   const fs::path work = fs::path(MESHCAST_BUILD_DIR) / "bench-client";
   fs::create_directories(work);
-  const double timeout_s = argc > 1 ? std::atof(argv[1]) : 120.0;
 
   const auto stream = large_stream(data, work / "armadillo-loop3.mcs");
   const auto packets = meshcast::proto::packetize(stream, meshcast::proto::kDefaultPacketSize);
@@ -194,4 +191,18 @@ int main(int argc, char** argv) {
   }
   std::printf("(insert v/s: stream vertices received / (complete - base), the rate the rebuild thread sustained)\n");
   return failures == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_client: meshcast-client beside meshcast-server at 100 Mbit/s on loopback, armadillo x Loop^3 "
+               "(1.66M vertices; prepared once, then cached): time to complete against the cycle time, queue and "
+               "kernel drops, beside the client without the engine and with --early in-turn. Exit 1 when the "
+               "client misses its goal",
+               "bench_client"};
+  double timeout_s = 120;
+  app.add_option("TIMEOUT", timeout_s, "seconds each client may take (default 120)")
+      ->check(meshcast::common::finite_range(1, 1e6));
+  return meshcast::bench::run_bench(app, argc, argv, [&] { return benchmark(timeout_s); });
 }

@@ -2,31 +2,38 @@
 // mesh_io writes, by its extension). Dense smooth inputs for the Python benchmarks, made the
 // way bench_rebuild and bench_prep make theirs.
 #include <cstdio>
-#include <cstdlib>
+#include <stdexcept>
 #include <string>
 
+#include "bench/support/bench_cli.hpp"
 #include "bench/support/loop_subdivided.hpp"
+#include "common/atomic_file.hpp"
 #include "common/mesh_io.hpp"
 
 using namespace meshcast;
 
 int main(int argc, char** argv) {
-  if (argc != 4 || std::atoi(argv[3]) < 1) {
-    std::fprintf(stderr, "usage: bench_loop MESH OUT LEVELS (LEVELS >= 1)\n");
-    return 2;
-  }
-  auto load = geometry::read_mesh(argv[1]);
-  if (!load.ok()) {
-    std::fprintf(stderr, "bench_loop: %s\n", load.error.c_str());
-    return 1;
-  }
-  const std::string out = argv[2];
-  const auto format = geometry::mesh_format_of(out);
-  std::string error;
-  const auto mesh = bench::loop_subdivided(std::move(load.mesh), std::atoi(argv[3]));
-  if (!format || !geometry::write_mesh(mesh, out, *format, &error)) {
-    std::fprintf(stderr, "bench_loop: %s: %s\n", out.c_str(), format ? error.c_str() : "unknown mesh format");
-    return 1;
-  }
-  std::printf("%zu vertices, %zu faces\n", mesh.n_vertices(), mesh.n_faces());
+  CLI::App app{"bench_loop: MESH Loop-subdivided LEVELS times, written to OUT (its format by its extension)",
+               "bench_loop"};
+  std::string in, out;
+  int levels = 1;
+  app.add_option("MESH", in, "input mesh (.off .obj .ply .stl)")->required();
+  app.add_option("OUT", out, "output mesh (.off .obj .ply .stl)")
+      ->required()
+      ->check([](const std::string& path) -> std::string {
+        return geometry::mesh_format_of(path) ? common::unwritable_file(path) : "unknown mesh format: " + path;
+      });
+  app.add_option("LEVELS", levels, "subdivisions, 1..6 (each multiplies the faces by 4)")
+      ->required()
+      ->check(CLI::Range(1, 6));
+  return bench::run_bench(app, argc, argv, [&] {
+    auto load = geometry::read_mesh(in);
+    if (!load.ok()) throw std::invalid_argument(load.error);
+    const auto mesh = bench::loop_subdivided(std::move(load.mesh), levels);
+    std::string error;
+    if (!geometry::write_mesh(mesh, out, *geometry::mesh_format_of(out), &error))
+      throw std::runtime_error(out + ": " + error);
+    std::printf("%zu vertices, %zu faces\n", mesh.n_vertices(), mesh.n_faces());
+    return 0;
+  });
 }

@@ -4,11 +4,11 @@
 // prepared twice: decomposed alone (meshcast-prep --rebuild-tolerance 0), and as meshcast-prep
 // does by default, its decomposition checked by simulated lossless rebuilds and redone with
 // the vertices they name kept (checked_decomposition.hpp), beside the same goals.
-//   bench_prep [--quick]   (--quick skips the 1M-vertex meshes)
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -16,6 +16,7 @@
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 #include <spdlog/spdlog.h>
 
+#include "bench/support/bench_cli.hpp"
 #include "bench/support/loop_subdivided.hpp"
 #include "client/lossless_check.hpp"
 #include "common/mesh_io.hpp"
@@ -82,18 +83,12 @@ Row measure(const std::string& name, const Mesh& mesh) {
 
 Mesh load(const std::string& path) {
   auto loaded = meshcast::geometry::read_mesh(path);
-  if (!loaded.ok()) {
-    std::fprintf(stderr, "%s\n", loaded.error.c_str());
-    std::exit(2);
-  }
+  if (!loaded.ok()) throw std::invalid_argument(loaded.error);
   return std::move(loaded.mesh);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int benchmark(bool quick) {
   spdlog::set_level(spdlog::level::warn);
-  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   const std::string data = MESHCAST_TEST_DATA;
   std::vector<Row> rows;
   rows.push_back(measure("elephant.off", load(data + "/elephant.off")));
@@ -134,4 +129,16 @@ int main(int argc, char** argv) {
                 goal_of(r.checked_seconds, r.plain_seconds, r.vertices).c_str());
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_prep: decomposition speed beside plain ModQuadricT decimation to the same face target, on "
+               "elephant, bunny00 and armadillo and man x Loop^3 (1.66M and 1.12M vertices), decomposed alone and "
+               "checked as meshcast-prep does by default",
+               "bench_prep"};
+  bool quick = false;
+  app.add_flag("--quick", quick, "skip the two Loop-subdivided meshes");
+  return meshcast::bench::run_bench(app, argc, argv, [&] { return benchmark(quick); });
 }

@@ -17,9 +17,11 @@
 #include <fstream>
 #include <optional>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "bench/support/bench_cli.hpp"
 #include "bench/support/lean_kernel.hpp"
 #include "bench/support/loop_subdivided.hpp"
 #include "client/rebuild_engine.hpp"
@@ -218,23 +220,21 @@ void print_packet_sizes(const proto::Stream& s, const Mesh& reference, const std
   }
 }
 
-}  // namespace
+Mesh load(const std::string& path) {
+  auto load = geometry::read_mesh(path);
+  if (!load.ok()) throw std::invalid_argument(load.error);
+  return std::move(load.mesh);
+}
 
-int main(int argc, char** argv) {
-  const std::string data = argc > 1 ? argv[1] : std::string(MESHCAST_TEST_DATA);
-  // --small: the two real models only; --big: the 1M stream only.
-  const std::string only = argc > 2 ? argv[2] : "";
-  const bool big = only != "--small", small = only != "--big";
+int benchmark(const std::string& data, bool small, bool big) {
   struct Case {
     std::string name;
     Mesh mesh;
   };
   std::vector<Case> cases;
   if (small)
-    for (const char* name : {"elephant", "bunny00"})
-      cases.push_back({name, geometry::read_mesh(data + "/" + name + ".off").mesh});
-  if (big)
-    cases.push_back({"fandisk-loop4", bench::loop_subdivided(geometry::read_mesh(data + "/fandisk.off").mesh, 4)});
+    for (const char* name : {"elephant", "bunny00"}) cases.push_back({name, load(data + "/" + name + ".off")});
+  if (big) cases.push_back({"fandisk-loop4", bench::loop_subdivided(load(data + "/fandisk.off"), 4)});
 
   std::printf("%-14s %5s %9s %11s %11s %11s %11s %11s %9s %9s %11s %9s %9s %10s %10s\n", "model", "loss", "points",
               "engine/s", "kernel/s", "lean/s", "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s",
@@ -298,4 +298,19 @@ int main(int argc, char** argv) {
       "lean: the same on a minimal array kernel with the same data (bench/support/lean_kernel.hpp).\n");
   if (big_run) print_packet_sizes(big_run->stream, big_run->model->mesh, big_run->model->name);
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_rebuild: insertions/s and bytes/vertex of the rebuild engine on elephant, bunny00 and "
+               "fandisk x Loop^4 (1.65M points), at 0% and 50% loss, beside the bare-split floor and CGAL's "
+               "Advancing Front peer",
+               "bench_rebuild"};
+  std::string data = MESHCAST_TEST_DATA;
+  bool small_only = false, big_only = false;
+  app.add_option("DATA", data, "folder of the libcgal-demo models (default: the build's test-data)");
+  auto* small = app.add_flag("--small", small_only, "the two real models only");
+  app.add_flag("--big", big_only, "the 1.65M stream only")->excludes(small);
+  return bench::run_bench(app, argc, argv, [&] { return benchmark(data, !big_only, !small_only); });
 }

@@ -17,6 +17,7 @@
 #include <asio/io_context.hpp>
 #include <asio/steady_timer.hpp>
 
+#include "bench/support/bench_cli.hpp"
 #include "common/multicast.hpp"
 #include "proto/packetizer.hpp"
 #include "server/carousel.hpp"
@@ -171,9 +172,7 @@ double idle_timer_cpu(std::chrono::nanoseconds period, std::chrono::milliseconds
   return (cpu_seconds() - cpu0) / std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-}  // namespace
-
-int main() {
+int benchmark() {
   // One core: the figures are per core, and the other core stays free for the kernel's softirqs.
   cpu_set_t one;
   CPU_ZERO(&one);
@@ -212,4 +211,14 @@ int main() {
     std::printf("\n");
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_server: the paced sender on loopback multicast with one core: the highest send rate beside "
+               "a raw sendmmsg loop, the CPU used at 10 Mbit/s, and the worst 1 s window of the achieved rate at "
+               "1-200 Mbit/s",
+               "bench_server"};
+  return meshcast::bench::run_bench(app, argc, argv, [] { return benchmark(); });
 }

@@ -11,6 +11,7 @@
 #include <random>
 #include <vector>
 
+#include "bench/support/bench_cli.hpp"
 #include "client/session.hpp"
 #include "common/signing.hpp"
 #include "proto/datagram.hpp"
@@ -164,9 +165,7 @@ void print_stream_rate() {
               100.0 * copies_verifying / copies_plain, mbit(copies_verifying));
 }
 
-}  // namespace
-
-int main() {
+int benchmark() {
   cpu_set_t one;
   CPU_ZERO(&one);
   CPU_SET(0, &one);
@@ -175,4 +174,13 @@ int main() {
   print_verify_rate();
   print_stream_rate();
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_signing: what Ed25519 signatures cost: bytes per packet and per vertex, verifications per "
+               "second on one core, and the stream rate a verifying session sustains beside an unverified one",
+               "bench_signing"};
+  return meshcast::bench::run_bench(app, argc, argv, [] { return benchmark(); });
 }
