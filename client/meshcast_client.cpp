@@ -30,15 +30,14 @@ void check_folder(const std::string& option, const fs::path& folder, bool create
   if (::access(at.c_str(), W_OK | X_OK) != 0) throw UsageError(option + ": cannot write in " + at.string());
 }
 
-// The folders the client writes in, before it joins: one it cannot write in is the user's to
-// fix now, not an error at each snapshot or status rewrite once the broadcast is heard.
-void prepare_folders(const meshcast::client::ClientOptions& o) {
+// The snapshot folder, made before the client joins: one it cannot make or write in is the
+// user's to fix now, not a failed snapshot once the first base mesh is heard. (The status and
+// metrics paths were checked with the options.)
+void make_out_folder(const std::string& out) {
   std::error_code ec;
-  fs::create_directories(o.out, ec);
-  if (ec) throw UsageError("--out: cannot create " + o.out + ": " + ec.message());
-  check_folder("--out", o.out, false);
-  if (!o.status_path.empty()) check_folder("--status", fs::path(o.status_path).parent_path(), false);
-  if (!o.metrics_path.empty()) check_folder("--metrics", fs::path(o.metrics_path).parent_path(), false);
+  fs::create_directories(out, ec);
+  if (ec) throw UsageError("--out: cannot create " + out + ": " + ec.message());
+  check_folder("--out", out, false);
 }
 
 std::string seconds(std::chrono::microseconds t) {
@@ -56,8 +55,6 @@ int check(const meshcast::client::ClientOptions& o) {
   interface.interface = o.interface;
   common::open_sender(io, o.group, interface);
   check_folder("--out", o.out, true);
-  if (!o.status_path.empty()) check_folder("--status", fs::path(o.status_path).parent_path(), false);
-  if (!o.metrics_path.empty()) check_folder("--metrics", fs::path(o.metrics_path).parent_path(), false);
   std::string line = "would join " + o.group_text + (o.interface.empty() ? "" : " on " + o.interface) + ", write ." +
                      geometry::extension(o.format) + " snapshots to " + o.out;
   if (o.snapshot_every) line += " (also every " + seconds(*o.snapshot_every) + ")";
@@ -82,7 +79,7 @@ int main(int argc, char** argv) {
     const auto options = client::parse_command_line(argc, argv, &exit_code);
     if (!options) return exit_code;
     if (options->check) return check(*options);
-    prepare_folders(*options);
+    make_out_folder(options->out);
     common::setup_logging(options->log_level, "meshcast-client");
     return client::run_client(*options);
   });

@@ -47,6 +47,8 @@ std::string unwritable_file(const std::string& path) {
   if (std::filesystem::is_directory(p, ec)) return "a folder, not a file";
   const auto folder = p.parent_path();
   if (!folder.empty() && !std::filesystem::is_directory(folder, ec)) return "no such folder: " + folder.string();
+  const std::string in = folder.empty() ? "." : folder.string();
+  if (::access(in.c_str(), W_OK | X_OK) != 0) return "cannot write in " + in;
   return "";
 }
 

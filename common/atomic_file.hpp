@@ -21,7 +21,7 @@ bool publish(const std::string& temporary, const std::string& path, std::string*
 
 // What keeps write_file_atomically (or publish) from creating `path`, checked before the work
 // that makes its content: "" if `path` could be written, else why not ("no such folder: DIR",
-// "a folder, not a file").
+// "cannot write in DIR", "a folder, not a file").
 std::string unwritable_file(const std::string& path);
 
 // `content` into `path` (mode 0644), atomically: a hidden temporary file of a unique name
