@@ -76,9 +76,7 @@ meshcast::proto::Stream large_stream(const std::string& data, const fs::path& ca
     std::printf("cached %s %s: preparing it again\n", cache.c_str(),
                 load.ok() ? "has other flip parameters" : load.error.c_str());
   }
-  auto loaded = meshcast::geometry::read_mesh(data + "/armadillo.off");
-  if (!loaded.ok()) throw std::invalid_argument(loaded.error);
-  const Mesh big = meshcast::bench::loop_subdivided(std::move(loaded.mesh), 3);
+  const Mesh big = meshcast::bench::loop_subdivided(meshcast::bench::load_mesh(data + "/armadillo.off"), 3);
   std::printf("prepared armadillo.off x Loop^3: %zu vertices, %zu faces ... ", big.n_vertices(), big.n_faces());
   std::fflush(stdout);
   meshcast::server::DecomposeOptions options;

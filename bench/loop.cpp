@@ -27,9 +27,7 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::Range(1, 6));
   return bench::run_bench(app, argc, argv, [&] {
-    auto load = geometry::read_mesh(in);
-    if (!load.ok()) throw std::invalid_argument(load.error);
-    const auto mesh = bench::loop_subdivided(std::move(load.mesh), levels);
+    const auto mesh = bench::loop_subdivided(bench::load_mesh(in), levels);
     std::string error;
     if (!geometry::write_mesh(mesh, out, *geometry::mesh_format_of(out), &error))
       throw std::runtime_error(out + ": " + error);

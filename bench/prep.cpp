@@ -81,23 +81,17 @@ Row measure(const std::string& name, const Mesh& mesh) {
   return row;
 }
 
-Mesh load(const std::string& path) {
-  auto loaded = meshcast::geometry::read_mesh(path);
-  if (!loaded.ok()) throw std::invalid_argument(loaded.error);
-  return std::move(loaded.mesh);
-}
-
 int benchmark(bool quick) {
   spdlog::set_level(spdlog::level::warn);
   const std::string data = MESHCAST_TEST_DATA;
   std::vector<Row> rows;
-  rows.push_back(measure("elephant.off", load(data + "/elephant.off")));
-  rows.push_back(measure("bunny00.off", load(data + "/bunny00.off")));
+  rows.push_back(measure("elephant.off", meshcast::bench::load_mesh(data + "/elephant.off")));
+  rows.push_back(measure("bunny00.off", meshcast::bench::load_mesh(data + "/bunny00.off")));
   if (!quick) {
     // Large inputs: Loop subdivision of real models, as DESIGN.md asks: armadillo (26k -> 1.66M
     // vertices, smooth) and man (17k -> 1.12M, with creases and locked vertices).
     for (const char* name : {"armadillo.off", "man.off"}) {
-      const Mesh big = meshcast::bench::loop_subdivided(load(data + "/" + name), 3);
+      const Mesh big = meshcast::bench::loop_subdivided(meshcast::bench::load_mesh(data + "/" + name), 3);
       rows.push_back(measure(std::string(name) + " x Loop^3", big));
     }
   }

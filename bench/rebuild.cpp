@@ -220,12 +220,6 @@ void print_packet_sizes(const proto::Stream& s, const Mesh& reference, const std
   }
 }
 
-Mesh load(const std::string& path) {
-  auto load = geometry::read_mesh(path);
-  if (!load.ok()) throw std::invalid_argument(load.error);
-  return std::move(load.mesh);
-}
-
 int benchmark(const std::string& data, bool small, bool big) {
   struct Case {
     std::string name;
@@ -233,8 +227,9 @@ int benchmark(const std::string& data, bool small, bool big) {
   };
   std::vector<Case> cases;
   if (small)
-    for (const char* name : {"elephant", "bunny00"}) cases.push_back({name, load(data + "/" + name + ".off")});
-  if (big) cases.push_back({"fandisk-loop4", bench::loop_subdivided(load(data + "/fandisk.off"), 4)});
+    for (const char* name : {"elephant", "bunny00"})
+      cases.push_back({name, bench::load_mesh(data + "/" + name + ".off")});
+  if (big) cases.push_back({"fandisk-loop4", bench::loop_subdivided(bench::load_mesh(data + "/fandisk.off"), 4)});
 
   std::printf("%-14s %5s %9s %11s %11s %11s %11s %11s %9s %9s %11s %9s %9s %10s %10s\n", "model", "loss", "points",
               "engine/s", "kernel/s", "lean/s", "floor-rnd/s", "floor-seq/s", "B/vertex", "B/v(own)", "peer/s",

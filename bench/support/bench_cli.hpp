@@ -4,12 +4,21 @@
 #pragma once
 
 #include <stdexcept>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "common/mesh_io.hpp"
 #include "common/tool_main.hpp"
 
 namespace meshcast::bench {
+
+// A benchmark's input model; one that cannot be read is bad input (exit 2 under run_bench).
+inline geometry::Mesh load_mesh(const std::string& path) {
+  auto load = geometry::read_mesh(path);
+  if (!load.ok()) throw std::invalid_argument(load.error);
+  return std::move(load.mesh);
+}
 
 // Parses argv into `app`, then runs `work` (the benchmark's body) and returns the exit code.
 // A std::invalid_argument from `work` is bad input (a missing model, say): exit 2.
