@@ -1,5 +1,5 @@
 // Guards the rate, duration and size parsers behind every command line and config file,
-// and the CLI11 validators made of them (common/cli_units.hpp).
+// and the CLI11 validators beside them (common/cli_units.hpp).
 #include "common/units.hpp"
 
 #include <gtest/gtest.h>
