@@ -7,7 +7,6 @@
 
 #include "bench/support/bench_cli.hpp"
 #include "bench/support/loop_subdivided.hpp"
-#include "common/atomic_file.hpp"
 #include "common/mesh_io.hpp"
 
 using namespace meshcast;
@@ -20,9 +19,7 @@ int main(int argc, char** argv) {
   app.add_option("MESH", in, "input mesh (.off .obj .ply .stl)")->required();
   app.add_option("OUT", out, "output mesh (.off .obj .ply .stl)")
       ->required()
-      ->check([](const std::string& path) -> std::string {
-        return geometry::mesh_format_of(path) ? common::unwritable_file(path) : "unknown mesh format: " + path;
-      });
+      ->check(CLI::Validator(geometry::unwritable_mesh_file, ""));
   app.add_option("LEVELS", levels, "subdivisions, 1..6 (each multiplies the faces by 4)")
       ->required()
       ->check(CLI::Range(1, 6));

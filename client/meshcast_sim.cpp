@@ -18,7 +18,6 @@
 #include "client/rebuilder.hpp"
 #include "client/session.hpp"
 #include "client/snapshot_writer.hpp"
-#include "common/atomic_file.hpp"
 #include "common/cli_units.hpp"
 #include "common/logging.hpp"
 #include "common/mesh_io.hpp"
@@ -236,10 +235,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"stream", "random"}))
       ->type_name("stream|random");
   app.add_option("--out", o.out, "write the rebuilt mesh here (.ply .obj .off .stl)")
-      ->check([](const std::string& path) -> std::string {
-        if (!geometry::mesh_format_of(path)) return "the output must end in .ply, .obj, .off or .stl: " + path;
-        return common::unwritable_file(path);  // before the run, not after it: a rebuild can take minutes
-      })
+      ->check(CLI::Validator(geometry::unwritable_mesh_file, ""))  // before the run: it can take minutes
       ->type_name("FILE");
   app.add_option("--reference", o.reference,
                  "report Hausdorff and RMS distance to this mesh (relative to its diagonal)")

@@ -13,6 +13,7 @@
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 
+#include "common/atomic_file.hpp"
 #include "common/mesh_formats/polygon_soup.hpp"
 #include "common/mesh_formats/text_tokens.hpp"
 #include "common/read_file.hpp"
@@ -193,6 +194,11 @@ MeshLoad read_mesh(const std::string& path) {
   bytes = std::string();
   if (auto why = build(soup, &load); !why.empty()) return fail(why);
   return load;
+}
+
+std::string unwritable_mesh_file(const std::string& path) {
+  if (!mesh_format_of(path)) return "the output must end in .ply, .obj, .off or .stl: " + path;
+  return common::unwritable_file(path);
 }
 
 bool write_mesh(const Mesh& mesh, const std::string& path, MeshFormat format, std::string* error) {

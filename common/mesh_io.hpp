@@ -31,6 +31,10 @@ enum class MeshFormat { ply, obj, off, stl };
 std::optional<MeshFormat> parse_mesh_format(std::string_view name);
 // The format a file name's extension names (parse_mesh_format of it).
 std::optional<MeshFormat> mesh_format_of(const std::string& path);
+
+// What keeps write_mesh from writing `path`, checked before the work that makes the mesh: a
+// name that is no mesh format, or common::unwritable_file's reasons; "" if it can be written.
+std::string unwritable_mesh_file(const std::string& path);
 // The file extension without the dot: "ply", "obj", "off", "stl".
 const char* extension(MeshFormat format);
 
