@@ -201,6 +201,7 @@ int main(int argc, char** argv) {
                "bench_client"};
   double timeout_s = 120;
   app.add_option("TIMEOUT", timeout_s, "seconds each client may take (default 120)")
-      ->check(meshcast::common::finite_range(1, 1e6));
+      ->check(meshcast::common::finite_range(1, 1e6))
+      ->type_name("");
   return meshcast::bench::run_bench(app, argc, argv, [&] { return benchmark(timeout_s); });
 }

@@ -7,6 +7,7 @@
 
 #include "bench/support/bench_cli.hpp"
 #include "bench/support/loop_subdivided.hpp"
+#include "common/cli_units.hpp"
 #include "common/mesh_io.hpp"
 
 using namespace meshcast;
@@ -16,13 +17,15 @@ int main(int argc, char** argv) {
                "bench_loop"};
   std::string in, out;
   int levels = 1;
-  app.add_option("MESH", in, "input mesh (.off .obj .ply .stl)")->required();
+  app.add_option("MESH", in, "input mesh (.off .obj .ply .stl)")->required()->type_name("");
   app.add_option("OUT", out, "output mesh (.off .obj .ply .stl)")
       ->required()
-      ->check(CLI::Validator(geometry::unwritable_mesh_file, ""));
+      ->check(CLI::Validator(geometry::unwritable_mesh_file, ""))
+      ->type_name("");
   app.add_option("LEVELS", levels, "subdivisions, 1..6 (each multiplies the faces by 4)")
       ->required()
-      ->check(CLI::Range(1, 6));
+      ->check(common::unlabelled(CLI::Range(1, 6)))
+      ->type_name("");
   return bench::run_bench(app, argc, argv, [&] {
     const auto mesh = bench::loop_subdivided(bench::load_mesh(in), levels);
     std::string error;

@@ -304,7 +304,7 @@ int main(int argc, char** argv) {
                "bench_rebuild"};
   std::string data = MESHCAST_TEST_DATA;
   bool small_only = false, big_only = false;
-  app.add_option("DATA", data, "folder of the libcgal-demo models (default: the build's test-data)");
+  app.add_option("DATA", data, "folder of the libcgal-demo models (default: the build's test-data)")->type_name("");
   auto* small = app.add_flag("--small", small_only, "the two real models only");
   app.add_flag("--big", big_only, "the 1.65M stream only")->excludes(small);
   return bench::run_bench(app, argc, argv, [&] { return benchmark(data, !big_only, !small_only); });

@@ -59,7 +59,7 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
   app.add_option("--interface", o.interface, "join on this interface (IPv4 address, name or index)")->type_name("IF");
   app.add_option("--out", o.out, "directory for snapshots")->required()->type_name("DIR");
   app.add_option("--format", format, "snapshot format: ply (binary, default), obj, off, stl")
-      ->check(CLI::IsMember({"ply", "obj", "off", "stl"}))
+      ->check(common::unlabelled(CLI::IsMember({"ply", "obj", "off", "stl"})))
       ->type_name("FORMAT");
   app.add_option("--snapshot-every", snapshot_every, "also write a snapshot this often (when the mesh changed)")
       ->check(common::duration_validator())
@@ -70,7 +70,7 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
       ->check(common::duration_validator())
       ->type_name("DURATION");
   app.add_option("--exit-when", exit_when, "exit once the base mesh or the whole model is received")
-      ->check(CLI::IsMember({"base", "complete"}))
+      ->check(common::unlabelled(CLI::IsMember({"base", "complete"})))
       ->type_name("base|complete");
   app.add_option("--timeout", timeout, "give up after this long (exit 3)")
       ->check(common::duration_validator())
@@ -84,7 +84,7 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
       ->check(common::size_validator())
       ->type_name("SIZE");
   app.add_option("--queue", o.queue, "datagrams queued between socket and rebuild thread (default 16384)")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 24))
+      ->check(common::unlabelled(CLI::Range(std::size_t{1}, std::size_t{1} << 24)))
       ->type_name("N");
   app.add_option("--log-level", o.log_level, "trace|debug|info|warn|error|off (default info)")
       ->check(common::log_level_validator())

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "client/session.hpp"
+#include "common/cli_units.hpp"
 
 namespace meshcast::client {
 
@@ -15,7 +16,7 @@ inline void add_early_option(CLI::App& app, std::string& value) {
                  "when vertices that arrive before the base mesh are inserted: with-base (all at once, as soon as it "
                  "is complete; default) or in-turn (when the broadcast comes round to where they were sent: the "
                  "carousel's own order, as for a client that tuned in at a base mesh)")
-      ->check(CLI::IsMember({"with-base", "in-turn"}))
+      ->check(common::unlabelled(CLI::IsMember({"with-base", "in-turn"})))
       ->type_name("with-base|in-turn");
 }
 

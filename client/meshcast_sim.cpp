@@ -216,23 +216,23 @@ int main(int argc, char** argv) {
       ->check(common::not_negative())
       ->type_name("S");
   app.add_option("--j", o.j, "base-mesh repetitions per cycle (default 1)")
-      ->check(CLI::Range(1u, 1u << 20))
+      ->check(common::unlabelled(CLI::Range(1u, 1u << 20)))
       ->type_name("J");
   app.add_option("--tune-in", o.tune_in, "start listening at this fraction of the cycle, 0..1 (default 0)")
       ->check(common::finite_range(0.0, 1.0))
       ->type_name("FRACTION");
   app.add_option("--cycles", o.cycles, "listen for at most this many cycles (default 1)")
-      ->check(CLI::Range(1u, 1u << 20))
+      ->check(common::unlabelled(CLI::Range(1u, 1u << 20)))
       ->type_name("N");
   app.add_option("--vertices", o.vertices,
                  "broadcast only the first N stream vertices (a cut of the stream; 0: all, the default)")
-      ->check(CLI::Range(std::size_t{0}, std::size_t{proto::kMaxStreamVertices}))
+      ->check(common::unlabelled(CLI::Range(std::size_t{0}, std::size_t{proto::kMaxStreamVertices})))
       ->type_name("N");
   app.add_flag("--lossless-base", o.lossless_base,
                "spare ANNOUNCE and BASE datagrams from the loss: isolates the effect of lost vertices");
   client::add_early_option(app, o.early);
   app.add_option("--order", o.order, "vertex order: stream, or random (a seeded permutation)")
-      ->check(CLI::IsMember({"stream", "random"}))
+      ->check(common::unlabelled(CLI::IsMember({"stream", "random"})))
       ->type_name("stream|random");
   app.add_option("--out", o.out, "write the rebuilt mesh here (.ply .obj .off .stl)")
       ->check(CLI::Validator(geometry::unwritable_mesh_file, ""))  // before the run: it can take minutes
@@ -240,18 +240,18 @@ int main(int argc, char** argv) {
   app.add_option("--reference", o.reference,
                  "report Hausdorff and RMS distance to this mesh (relative to its diagonal)")
       ->type_name("MESH");
-  app.add_option("--packet-size", o.packet_size, "largest datagram (default 1200)")
-      ->check(CLI::Range(proto::kMinPacketSize, proto::kMaxPacketSize))
+  app.add_option("--packet-size", o.packet_size, "largest datagram, 512..65000 bytes (default 1200)")
+      ->check(common::unlabelled(CLI::Range(proto::kMinPacketSize, proto::kMaxPacketSize)))
       ->type_name("BYTES");
   app.add_option("--rate", o.rate, "bit rate for the reported cycle time (default 10M)")
       ->check(common::rate_validator())
       ->type_name("RATE");
   app.add_option("--base-faces", o.base_faces, "base-mesh size for mesh input (default 1000)")
-      ->check(CLI::Range(std::size_t{4}, std::size_t{1} << 21))
+      ->check(common::unlabelled(CLI::Range(std::size_t{4}, std::size_t{1} << 21)))
       ->type_name("N");
   server::add_check_options(app, o.check);
   app.add_option("--quant-bits", o.quant_bits, "quantization for mesh input, 8..24 (default 16)")
-      ->check(CLI::Range(proto::kMinQuantBits, proto::kMaxQuantBits))
+      ->check(common::unlabelled(CLI::Range(proto::kMinQuantBits, proto::kMaxQuantBits)))
       ->type_name("B");
   app.add_option("--log-level", o.log_level, "trace|debug|info|warn|error|off (default warn)")
       ->check(common::log_level_validator())

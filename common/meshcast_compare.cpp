@@ -17,14 +17,16 @@ namespace {
 using namespace meshcast;
 
 int compare(int argc, char** argv) {
-  CLI::App app{"Distance between a mesh and a reference surface, relative to the reference's diagonal",
+  CLI::App app{"meshcast-compare: the distance between a mesh and a reference surface, relative to the "
+               "reference's diagonal; prints one JSON object",
                "meshcast-compare"};
   std::string mesh_path, reference_path;
   std::size_t samples = 0;
-  app.add_option("MESH", mesh_path, "Mesh to measure (OFF, OBJ, PLY, STL)")->required();
-  app.add_option("REFERENCE", reference_path, "Reference mesh")->required();
-  app.add_option("--samples", samples, "Surface samples per direction (0: from the face counts)")
-      ->check(common::not_negative());
+  app.add_option("MESH", mesh_path, "mesh to measure (.off .obj .ply .stl)")->required()->type_name("");
+  app.add_option("REFERENCE", reference_path, "reference mesh")->required()->type_name("");
+  app.add_option("--samples", samples, "surface samples per direction (default 0: from the face counts)")
+      ->check(common::not_negative())
+      ->type_name("N");
   if (!common::parse_or_help<std::invalid_argument>(app, argc, argv)) return 0;
   const auto mesh = geometry::read_mesh(mesh_path);
   if (!mesh.ok()) throw std::invalid_argument(mesh.error);

@@ -71,7 +71,7 @@ int run_tool(const char* tool, Work&& work) {
 
 inline CLI::Validator log_level_validator() {
   return CLI::Validator(
-      [](std::string& level) { return is_log_level(level) ? std::string{} : "unknown log level: " + level; }, "LEVEL");
+      [](std::string& level) { return is_log_level(level) ? std::string{} : "unknown log level: " + level; }, "");
 }
 
 }  // namespace meshcast::common

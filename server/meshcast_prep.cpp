@@ -55,31 +55,39 @@ int inspect(const std::string& path) {
 }
 
 int prep(int argc, char** argv) {
-  CLI::App app{"Decompose a mesh into a base mesh and an ordered vertex stream (.mcs) for meshcast-server.", kTool};
+  CLI::App app{"meshcast-prep: decomposes a mesh into a base mesh and an ordered vertex stream (.mcs) for "
+               "meshcast-server",
+               kTool};
+  app.get_formatter()->column_width(28);
   std::string mesh_path, out_path, inspect_path, log_level = "info";
   server::DecomposeOptions options;
-  app.add_option("MESH", mesh_path, "Input mesh (.off, .obj, .ply, .stl)");
-  app.add_option("-o,--output", out_path, "Output stream file (.mcs)")
-      ->check(CLI::Validator(common::unwritable_file, ""));  // before the decomposition, which can take a minute
-  app.add_option("--base-faces", options.base_faces, "Target face count of the base mesh")
-      ->capture_default_str()
-      ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 30));
+  app.add_option("MESH", mesh_path, "input mesh (.off .obj .ply .stl)")->type_name("");
+  app.add_option("-o,--output", out_path, "output stream file (.mcs)")
+      ->check(CLI::Validator(common::unwritable_file, ""))  // before the decomposition, which can take a minute
+      ->type_name("FILE");
+  app.add_option("--base-faces", options.base_faces,
+                 "face count the base mesh is decimated to (default " + std::to_string(options.base_faces) + ")")
+      ->check(common::unlabelled(CLI::Range(std::size_t{1}, std::size_t{1} << 30)))
+      ->type_name("N");
   app.add_option("--feature-angle", options.feature_angle_deg,
-                 "Dihedral angle (degrees) above which an edge is a feature edge")
-      ->capture_default_str()
-      ->check(common::finite_range(0.0, 180.0));
-  app.add_option("--quant-bits", options.quant_bits, "Bits per axis of the quantized positions")
-      ->capture_default_str()
-      ->check(CLI::Range(proto::kMinQuantBits, proto::kMaxQuantBits));
-  app.add_option("--chunk-size", options.chunk_size, "Vertices per chunk m (0: the base vertex count)")
-      ->capture_default_str()
-      ->check(CLI::Range(std::size_t{0}, std::size_t{proto::kMaxStreamVertices}));
+                 "dihedral angle above which an edge is a feature edge, 0..180 (default " +
+                     CLI::detail::to_string(options.feature_angle_deg) + ")")
+      ->check(common::finite_range(0.0, 180.0))
+      ->type_name("DEG");
+  app.add_option("--quant-bits", options.quant_bits,
+                 "bits per axis of the quantized positions, 8..24 (default " + std::to_string(options.quant_bits) + ")")
+      ->check(common::unlabelled(CLI::Range(proto::kMinQuantBits, proto::kMaxQuantBits)))
+      ->type_name("B");
+  app.add_option("--chunk-size", options.chunk_size, "vertices per chunk m (default 0: the base vertex count)")
+      ->check(common::unlabelled(CLI::Range(std::size_t{0}, std::size_t{proto::kMaxStreamVertices})))
+      ->type_name("M");
   server::CheckOptions check;
   server::add_check_options(app, check);
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")
-      ->capture_default_str()
-      ->check(common::log_level_validator());
-  app.add_option("--inspect", inspect_path, "Print the header and counts of a stream file and exit");
+  app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off (default info)")
+      ->check(common::log_level_validator())
+      ->type_name("LEVEL");
+  app.add_option("--inspect", inspect_path, "print the header and counts of a stream file and exit")
+      ->type_name("STREAM.mcs");
   common::add_config_option(app);
 
   if (!common::parse_or_help<std::invalid_argument>(app, argc, argv)) return 0;

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 #include <new>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -116,6 +117,28 @@ TEST_F(ToolCommandLine, HelpExits0AndAnUnknownOptionExits2WithOneLine) {
     EXPECT_EQ(run(tool + " --no-such-option", &out, &err), 2) << tool;
     EXPECT_EQ(err.rfind(tool + ": ", 0), 0u) << err;
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  }
+}
+
+// Each option's value as the tool names it: CLI11 adds its own words to the option column
+// unless told not to, a validator's description ("--rcvbuf SIZE:SIZE", "--queue N:UINT in
+// [1 - 16777216]") or a type for an unnamed value ("MESH TEXT").
+TEST_F(ToolCommandLine, HelpNamesEachValueOnce) {
+  for (const std::string tool :
+       {"meshcast-prep", "meshcast-server", "meshcast-client", "meshcast-sim", "meshcast-compare", "meshcast-keygen"}) {
+    std::string out, err;
+    ASSERT_EQ(run(tool + " --help", &out, &err), 0) << tool;
+    std::istringstream lines(out);
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind("  ", 0) != 0) continue;
+      // The option column ends where CLI11 pads to the help text.
+      std::string column = line.substr(2, line.find("  ", 2) - 2);
+      if (const auto at = column.find("ADDR:PORT"); at != std::string::npos) column.erase(at, 9);
+      EXPECT_EQ(column.find(':'), std::string::npos) << tool << ": " << line;
+      std::istringstream words(column);
+      for (std::string word; words >> word;)
+        for (const char* cli11 : {"TEXT", "UINT", "INT", "FLOAT"}) EXPECT_NE(word, cli11) << tool << ": " << line;
+    }
   }
 }
 
