@@ -218,19 +218,11 @@ void RebuildThread::write_status() {
   const auto r = report();
   warn_if_falling_behind(r);
   if (status_.enabled()) {
-    // A failing write (a full disk, say) is logged when it starts and then at most every
-    // kStatusWarningEvery, not at every rewrite.
     std::string error;
-    const bool written = status_.write(r, &error);
-    const auto now = Clock::now();
-    if (!written && (!status_warned_at_ || now - *status_warned_at_ >= kStatusWarningEvery)) {
-      spdlog::warn("status: {}{}", error, status_warned_at_ ? " (still failing)" : "");
-      status_warned_at_ = now;
-    }
-    if (written && status_warned_at_) {
-      spdlog::info("status: written again");
-      status_warned_at_.reset();
-    }
+    if (status_.write(r, &error))
+      status_failure_.succeeded();
+    else
+      status_failure_.failed(error);
   }
   std::string line = r.state;
   if (!r.model.empty()) line += " " + r.model;

@@ -18,6 +18,7 @@
 #include "client/receiver.hpp"
 #include "client/snapshot_writer.hpp"
 #include "client/status_writer.hpp"
+#include "common/repeated_failure.hpp"
 
 namespace meshcast::client {
 
@@ -57,7 +58,6 @@ class RebuildThread {
 
   static constexpr std::size_t kSlice = 16;  // vertex packets per piece
   static constexpr auto kDropWarningEvery = std::chrono::seconds(10);
-  static constexpr auto kStatusWarningEvery = std::chrono::seconds(60);
 
   const ClientOptions& options_;
   WorkQueue& queue_;
@@ -78,7 +78,8 @@ class RebuildThread {
   std::uint64_t session_serial_ = 0;  // one per base mesh built
   std::optional<std::pair<std::uint64_t, std::uint64_t>> snapshot_of_;  // session serial, vertices applied
   std::string last_snapshot_;
-  std::optional<Clock::time_point> status_warned_at_;  // set while status writes fail
+  // A failing status write (a full disk, say): logged when it starts, then once a minute.
+  common::RepeatedFailure status_failure_{"status", "written again", std::chrono::minutes(1)};
 };
 
 }  // namespace meshcast::client

@@ -152,6 +152,7 @@ Channel::Channel(asio::io_context& io, ChannelConfig config, Broadcast broadcast
     : config_(std::move(config)), broadcast_(std::move(broadcast)) {
   auto socket = common::open_sender(io, config_.group, config_.sender);
   SenderSettings settings;
+  settings.name = config_.name;
   settings.rate_bps = config_.rate_bps;
   settings.header_overhead = header_overhead(config_);
   settings.drop = config_.drop;

@@ -5,7 +5,6 @@
 #include <cstring>
 
 #include <asio/post.hpp>
-#include <spdlog/spdlog.h>
 
 namespace meshcast::server {
 namespace {
@@ -38,7 +37,8 @@ Sender::Sender(asio::io_context& io, asio::ip::udp::socket socket, std::shared_p
                  : default_burst_bytes(settings.rate_bps, largest_datagram(*carousel_) + settings.header_overhead),
              settings.header_overhead, Pacer::Clock::now(), settings.catch_up),
       rng_(settings.seed),
-      drop_(std::clamp(settings.drop, 0.0, 1.0)) {
+      drop_(std::clamp(settings.drop, 0.0, 1.0)),
+      send_failure_("[" + settings.name + "] send", "sending again", std::chrono::minutes(1)) {
   for (std::size_t i = 0; i < kBatch; ++i) {
     messages_[i].msg_hdr.msg_iov = &iovecs_[i];
     messages_[i].msg_hdr.msg_iovlen = 1;
@@ -114,11 +114,12 @@ void Sender::flush(std::size_t count) {
     if (n < 0) {
       if (errno == EINTR) continue;
       // A refused datagram (ENOBUFS, ENETUNREACH while an interface flaps) is skipped, not fatal.
-      if (stats_.send_errors++ % 1000 == 0)
-        spdlog::debug("send failed: {} ({} so far)", std::strerror(errno), stats_.send_errors);
+      ++stats_.send_errors;
+      send_failure_.failed(std::strerror(errno));
       ++done;
       continue;
     }
+    send_failure_.succeeded();
     for (int i = 0; i < n; ++i) {
       ++stats_.datagrams;
       stats_.bytes += iovecs_[done + static_cast<std::size_t>(i)].iov_len;

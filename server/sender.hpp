@@ -17,12 +17,14 @@
 #include <asio/ip/udp.hpp>
 #include <asio/steady_timer.hpp>
 
+#include "common/repeated_failure.hpp"
 #include "server/carousel.hpp"
 #include "server/pacer.hpp"
 
 namespace meshcast::server {
 
 struct SenderSettings {
+  std::string name = "main";      // the channel's, for the log
   std::uint64_t rate_bps = 10'000'000;
   std::size_t header_overhead = kIpv4UdpOverhead;
   std::uint64_t burst_bytes = 0;  // 0: default_burst_bytes(); also how much goes per wake-up
@@ -75,6 +77,7 @@ class Sender : public std::enable_shared_from_this<Sender> {
   std::size_t next_ = 0;  // position in the cycle
   bool stopped_ = true;
   SenderStats stats_;
+  common::RepeatedFailure send_failure_;
   std::array<mmsghdr, kBatch> messages_{};
   std::array<iovec, kBatch> iovecs_{};
 };

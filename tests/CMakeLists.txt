@@ -39,6 +39,10 @@ if(NOT MESHCAST_FUZZ)
                    --model ${MESHCAST_TEST_DATA}/fandisk.off)
   set_tests_properties(netns_demo_network PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS netns
                        ENVIRONMENT MESHCAST_BIN_DIR=${CMAKE_BINARY_DIR}/bin RUN_SERIAL TRUE)
+  # A second without a link under a running broadcast: logged once each way, and the client completes.
+  add_test(NAME netns_link_flap COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns/link-flap --out ${CMAKE_BINARY_DIR}/link-flap)
+  set_tests_properties(netns_link_flap PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS netns
+                       ENVIRONMENT "MESHCAST_BIN_DIR=${CMAKE_BINARY_DIR}/bin;MESHCAST_TEST_DATA=${MESHCAST_TEST_DATA}")
 endif()
 
 # Deployment (issue 8): cmake --install into a prefix of the build, the installed units,
