@@ -37,7 +37,7 @@ void Receiver::do_receive() {
 void Receiver::on_readable(const std::error_code& error) {
   if (stopped_ || error == asio::error::operation_aborted) return;
   if (error) {
-    spdlog::warn("receive: {}", error.message());
+    receive_failure_.failed(error.message());
   } else {
     // Drain what is there, a batch at a time, before waiting again.
     for (int round = 0; round < 64 && read_batch() == kBatch; ++round) {
@@ -57,11 +57,11 @@ std::size_t Receiver::read_batch() {
   }
   const int n = ::recvmmsg(socket_.native_handle(), messages_.data(), kBatch, MSG_DONTWAIT, nullptr);
   if (n <= 0) {
-    if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
-      spdlog::warn("recvmmsg: {}", std::strerror(errno));
-    }
+    if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)
+      receive_failure_.failed(std::strerror(errno));
     return 0;
   }
+  receive_failure_.succeeded();
   for (int i = 0; i < n; ++i) {
     msghdr& header = messages_[i].msg_hdr;
     for (cmsghdr* c = CMSG_FIRSTHDR(&header); c != nullptr; c = CMSG_NXTHDR(&header, c)) {

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <span>
@@ -12,6 +13,8 @@
 #include <sys/socket.h>
 
 #include <asio/ip/udp.hpp>
+
+#include "common/repeated_failure.hpp"
 
 namespace meshcast::client {
 
@@ -47,6 +50,8 @@ class Receiver {
   std::array<std::array<char, CMSG_SPACE(sizeof(std::uint32_t))>, kBatch> controls_{};
   std::atomic<std::uint64_t> datagrams_{0};
   std::atomic<std::uint64_t> kernel_drops_{0};
+  // A socket error: logged when it starts, at most once a minute after, and when it ends.
+  common::RepeatedFailure receive_failure_{"receive", "receiving again", std::chrono::minutes(1)};
   bool stopped_ = false;
 };
 

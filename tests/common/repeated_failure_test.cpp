@@ -55,7 +55,8 @@ TEST(RepeatedFailure, LogsTheStartOncePerIntervalAndTheEnd) {
   failure.succeeded();
   EXPECT_EQ(log.lines(), (std::vector<std::string>{
                              "warning: [main] send: Network is unreachable",
-                             "warning: [main] send: Network is unreachable (still failing: 100 more since the last warning)",
+                             "warning: [main] send: Network is unreachable "
+                             "(still failing: 100 more since the last warning)",
                              "info: [main] send: sending again after 102 failures",
                              "warning: [main] send: No buffer space available",
                              "info: [main] send: sending again after 1 failure",
