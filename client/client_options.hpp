@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "client/rebuilder.hpp"
 #include "client/region_of_interest.hpp"
 #include "client/session.hpp"
 #include "common/mesh_io.hpp"
@@ -40,6 +41,7 @@ struct ClientOptions {
   EarlyPackets early = EarlyPackets::with_base;  // --early
   int rcvbuf = 8 << 20;
   std::size_t queue = 16384;
+  std::size_t max_vertices = Rebuilder::kDefaultMaxVertices;
   std::string log_level = "info";
   std::string verify_key_path;
   std::optional<common::PublicKey> verify_key;  // --verify-key: accept only datagrams it signed

@@ -23,7 +23,7 @@ RebuildThread::RebuildThread(const ClientOptions& options, WorkQueue& queue, con
       intake_(intake),
       receiver_(receiver),
       signals_(signals),
-      rebuilder_(options.roi),
+      rebuilder_(options.roi, options.max_vertices),
       snapshots_(options.out, options.format),
       status_(options.status_path, options.metrics_path) {}
 
@@ -109,6 +109,10 @@ void RebuildThread::apply(Work&& work) {
     spdlog::info("base mesh of {} complete: {} vertices, {} faces; {} vertices to come", announce_.model_name,
                  announce_.base_vertices, announce_.base_faces, announce_.stream_vertices);
     snapshot("base", base);
+    if (const std::uint64_t total = std::uint64_t{announce_.base_vertices} + announce_.stream_vertices;
+        total > rebuilder_.max_vertices())
+      spdlog::warn("{} has {} vertices: only the first {} are rebuilt (--max-vertices)", announce_.model_name, total,
+                   rebuilder_.max_vertices());
     common::notify_status("building " + announce_.model_name);
   };
   const auto applied = rebuilder_.apply(std::move(work.event), work.announce ? &*work.announce : nullptr, on_base);
@@ -187,6 +191,7 @@ StatusReport RebuildThread::report() const {
   if (const auto* engine = rebuilder_.engine()) {
     r.vertices_inserted = engine->stats().inserted;
     r.mesh_vertices = engine->mesh().n_vertices();
+    r.vertices_over_cap = rebuilder_.over_cap();
     r.mesh_faces = engine->mesh().n_faces();
     r.memory_bytes = engine->memory_bytes();
   }

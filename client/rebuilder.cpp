@@ -17,6 +17,7 @@ void Rebuilder::reset() {
   complete_ = false;
   insert_time_ = {};
   rejected_base_faces_ = 0;
+  over_cap_ = 0;
 }
 
 Applied Rebuilder::apply(Event&& event, const proto::Announce* announce,
@@ -54,6 +55,12 @@ std::size_t Rebuilder::insert(const std::vector<proto::VertexPacket>& packets) {
       const auto p = quantizer_->dequantize(v.position);
       points_.push_back({geometry::Point(p[0], p[1], p[2]), v.feature});
     }
+    const std::size_t room = max_vertices_ - std::min(max_vertices_, engine_->mesh().n_vertices());
+    if (points_.size() > room) {
+      over_cap_ += points_.size() - room;
+      points_.resize(room);
+    }
+    if (points_.empty()) continue;
     const auto start = std::chrono::steady_clock::now();
     engine_->insert_batch(points_);
     insert_time_ += std::chrono::steady_clock::now() - start;

@@ -31,9 +31,10 @@ struct Applied {
 // final snapshot applies them first (slice_event), then snapshots, then applies the rest.
 class Rebuilder {
  public:
-  // The largest model, in vertices, whatever its ANNOUNCE claims: a forged count must not
-  // size the engine. The engine accepts up to twice its expected count, so memory stays
-  // below 2 × 8.4M vertices × about 270 bytes = 4.5 GB.
+  // The largest mesh, in vertices (base and inserted), whatever an ANNOUNCE claims: a forged
+  // count must not size the engine, and a model larger than the client can hold is rebuilt
+  // from its first vertices. Vertices past it are dropped (over_cap). 8.4M vertices at about
+  // 280 bytes each keep the engine near 2.3 GB.
   static constexpr std::size_t kDefaultMaxVertices = std::size_t{1} << 23;
 
   explicit Rebuilder(std::optional<RegionOfInterest> roi = std::nullopt,
@@ -55,6 +56,9 @@ class Rebuilder {
   // Time spent in the engine's insert_batch (this session), the figure meshcast-sim reports.
   double insert_seconds() const { return std::chrono::duration<double>(insert_time_).count(); }
   std::size_t rejected_base_faces() const { return rejected_base_faces_; }
+  std::size_t max_vertices() const { return max_vertices_; }
+  // Stream vertices of this session dropped because the mesh had max_vertices.
+  std::uint64_t over_cap() const { return over_cap_; }
 
  private:
   void reset();
@@ -69,6 +73,7 @@ class Rebuilder {
   bool complete_ = false;
   std::chrono::steady_clock::duration insert_time_{};
   std::size_t rejected_base_faces_ = 0;
+  std::uint64_t over_cap_ = 0;
   std::vector<StreamPoint> points_;  // reused per packet
 };
 

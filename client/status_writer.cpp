@@ -57,6 +57,7 @@ nlohmann::json to_json(const StatusReport& r) {
   j["vertices_inserted"] = r.vertices_inserted;
   j["vertices_received"] = r.vertices_received;
   j["vertices_total"] = r.vertices_total;
+  j["vertices_over_cap"] = r.vertices_over_cap;
   j["mesh_vertices"] = r.mesh_vertices;
   j["mesh_faces"] = r.mesh_faces;
   j["packets_received"] = r.packets_received;
@@ -108,6 +109,8 @@ std::string to_prometheus(const StatusReport& r) {
   gauge("vertices_inserted", "Stream vertices inserted into the mesh.", static_cast<double>(r.vertices_inserted));
   gauge("vertices_received", "Distinct stream vertices received.", static_cast<double>(r.vertices_received));
   gauge("vertices_total", "Stream vertices the announcement promises.", static_cast<double>(r.vertices_total));
+  gauge("vertices_over_cap", "Stream vertices dropped: the mesh had --max-vertices.",
+        static_cast<double>(r.vertices_over_cap));
   gauge("mesh_vertices", "Vertices of the rebuilt mesh.", static_cast<double>(r.mesh_vertices));
   gauge("mesh_faces", "Faces of the rebuilt mesh.", static_cast<double>(r.mesh_faces));
   counter("packets_received_total", "Datagrams received.", r.packets_received);

@@ -20,6 +20,7 @@ struct StatusReport {
   std::uint64_t vertices_inserted = 0;   // by the engine into the mesh
   std::uint64_t vertices_received = 0;   // distinct stream vertices received
   std::uint64_t vertices_total = 0;      // stream vertices the announcement promises
+  std::uint64_t vertices_over_cap = 0;    // dropped: the mesh had --max-vertices
   std::uint64_t mesh_vertices = 0;
   std::uint64_t mesh_faces = 0;
   std::uint64_t packets_received = 0;

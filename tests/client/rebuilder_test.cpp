@@ -51,6 +51,33 @@ TEST(RebuilderTest, TheDefaultCapBoundsTheLargestAnnouncement) {
   EXPECT_EQ(vertex_cap_after_base(rebuilder, announce_of(1u << 28)), 2 * Rebuilder::kDefaultMaxVertices + 64);
 }
 
+// Points inside the tetrahedron's face z = 0, one per packet vertex.
+proto::VertexPacket points_on_the_floor(int n, int first) {
+  proto::VertexPacket p;
+  for (int i = 0; i < n; ++i)
+    p.vertices.push_back({{static_cast<std::uint32_t>(1000 + 97 * (first + i)), 3000, 0}, false});
+  return p;
+}
+
+// --max-vertices: the mesh never holds more, whatever the announcement, and the rest are
+// counted; the engine's own cap (twice the expected count) would have let them in.
+TEST(RebuilderTest, TheMeshStopsAtMaxVerticesAndTheRestAreCounted) {
+  Rebuilder rebuilder(std::nullopt, 10);
+  vertex_cap_after_base(rebuilder, announce_of(96));
+  Event event;
+  event.verdict = Verdict::accepted;
+  event.vertices = {points_on_the_floor(4, 0), points_on_the_floor(4, 4)};
+  EXPECT_EQ(rebuilder.apply(std::move(event), nullptr).vertices, 6u);
+  EXPECT_EQ(rebuilder.mesh().n_vertices(), 10u);
+  EXPECT_EQ(rebuilder.over_cap(), 2u);
+  Event more;
+  more.verdict = Verdict::accepted;
+  more.vertices = {points_on_the_floor(3, 8)};
+  EXPECT_EQ(rebuilder.apply(std::move(more), nullptr).vertices, 0u);
+  EXPECT_EQ(rebuilder.mesh().n_vertices(), 10u);
+  EXPECT_EQ(rebuilder.over_cap(), 5u);
+}
+
 // Setting the engine up takes 0.12 s for 1.66M expected vertices; the first snapshot, written
 // from on_base, must not wait for it.
 TEST(RebuilderTest, OnBaseGetsTheBareBaseMeshBeforeTheEngineIsSetUp) {
