@@ -64,6 +64,11 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
   app.add_option("--snapshot-every", snapshot_every, "also write a snapshot this often (when the mesh changed)")
       ->check(common::duration_validator())
       ->type_name("DURATION");
+  app.add_option("--keep", o.keep,
+                 "numbered snapshots kept per model, an earlier run's included; older ones are deleted "
+                 "(default 100, 0: all)")
+      ->check(common::unlabelled(CLI::Range(std::size_t{0}, std::size_t{1} << 30)))
+      ->type_name("N");
   app.add_option("--status", o.status_path, "status file (JSON, rewritten atomically)")->type_name("FILE");
   app.add_option("--metrics", o.metrics_path, "Prometheus textfile (for node_exporter)")->type_name("FILE");
   app.add_option("--status-every", status_every, "rewrite status and metrics this often (default 1s)")

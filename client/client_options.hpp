@@ -31,6 +31,7 @@ struct ClientOptions {
   std::string out;
   geometry::MeshFormat format = geometry::MeshFormat::ply;
   std::optional<std::chrono::microseconds> snapshot_every;
+  std::size_t keep = 100;  // numbered snapshots per model; 0: all
   std::string status_path;
   std::string metrics_path;
   std::chrono::microseconds status_every{1'000'000};

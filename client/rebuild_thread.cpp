@@ -24,7 +24,7 @@ RebuildThread::RebuildThread(const ClientOptions& options, WorkQueue& queue, con
       receiver_(receiver),
       signals_(signals),
       rebuilder_(options.roi, options.max_vertices),
-      snapshots_(options.out, options.format),
+      snapshots_(options.out, options.format, options.keep),
       status_(options.status_path, options.metrics_path) {}
 
 Finish RebuildThread::run(Clock::time_point start) {

@@ -2,11 +2,13 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <vector>
 
 #include "common/atomic_file.hpp"
 
@@ -72,35 +74,38 @@ std::string safe_model_name(std::string_view name) {
   return out.empty() ? std::string("model") : out;
 }
 
-SnapshotWriter::SnapshotWriter(std::string directory, geometry::MeshFormat format)
-    : directory_(std::move(directory)), format_(format) {}
+SnapshotWriter::SnapshotWriter(std::string directory, geometry::MeshFormat format, std::size_t keep)
+    : directory_(std::move(directory)), format_(format), keep_(keep) {}
 
 std::string SnapshotWriter::latest_path(std::string_view model_name) const {
   return (fs::path(directory_) / (safe_model_name(model_name) + "-latest." + geometry::extension(format_))).string();
 }
 
-std::uint64_t SnapshotWriter::next_sequence(const std::string& model) {
-  auto it = next_.find(model);
-  if (it == next_.end()) {
-    // Continue after what an earlier run left: "<model>-<digits>.<ext>".
-    std::uint64_t next = 1;
-    std::error_code ec;
-    const std::string prefix = model + "-";
-    const std::string suffix = std::string(".") + geometry::extension(format_);
-    for (const auto& entry : fs::directory_iterator(directory_, ec)) {
-      const std::string name = entry.path().filename().string();
-      if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
-          name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
-        continue;
-      const char* first = name.data() + prefix.size();
-      const char* last = name.data() + name.size() - suffix.size();
-      std::uint64_t value = 0;
-      const auto [end, err] = std::from_chars(first, last, value);
-      if (err == std::errc() && end == last && value >= next) next = value + 1;
-    }
-    it = next_.emplace(model, next).first;
+std::string SnapshotWriter::numbered_path(const std::string& model, std::uint64_t sequence) const {
+  return (fs::path(directory_) / numbered_name(model, sequence, format_)).string();
+}
+
+std::deque<std::uint64_t>& SnapshotWriter::numbered(const std::string& model) {
+  auto it = numbered_.find(model);
+  if (it != numbered_.end()) return it->second;
+  // What an earlier run left: "<model>-<digits>.<ext>".
+  std::vector<std::uint64_t> found;
+  std::error_code ec;
+  const std::string prefix = model + "-";
+  const std::string suffix = std::string(".") + geometry::extension(format_);
+  for (const auto& entry : fs::directory_iterator(directory_, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+      continue;
+    const char* first = name.data() + prefix.size();
+    const char* last = name.data() + name.size() - suffix.size();
+    std::uint64_t value = 0;
+    const auto [end, err] = std::from_chars(first, last, value);
+    if (err == std::errc() && end == last) found.push_back(value);
   }
-  return it->second++;
+  std::sort(found.begin(), found.end());
+  return numbered_.emplace(model, std::deque<std::uint64_t>(found.begin(), found.end())).first->second;
 }
 
 std::optional<std::string> SnapshotWriter::write(const geometry::Mesh& mesh, std::string_view model_name,
@@ -112,7 +117,9 @@ std::optional<std::string> SnapshotWriter::write(const geometry::Mesh& mesh, std
     return std::nullopt;
   }
   const std::string model = safe_model_name(model_name);
-  const std::string path = (fs::path(directory_) / numbered_name(model, next_sequence(model), format_)).string();
+  auto& numbered_files = numbered(model);
+  const std::uint64_t sequence = numbered_files.empty() ? 1 : numbered_files.back() + 1;
+  const std::string path = numbered_path(model, sequence);
   const std::string latest = latest_path(model);
   const std::string temporary = common::temporary_path(path);
 
@@ -126,6 +133,13 @@ std::optional<std::string> SnapshotWriter::write(const geometry::Mesh& mesh, std
     ::unlink(temporary.c_str());
     if (linked) ::unlink(latest_temporary.c_str());
     return std::nullopt;
+  }
+  // The numbered file is there from now on, whatever happens to the latest one.
+  numbered_files.push_back(sequence);
+  // With keep 0 every file stays, and only the last number is remembered.
+  while (numbered_files.size() > std::max<std::size_t>(keep_, 1)) {
+    if (keep_ > 0 && ::unlink(numbered_path(model, numbered_files.front()).c_str()) == 0) ++removed_;
+    numbered_files.pop_front();
   }
   if (linked) {
     if (!common::publish(latest_temporary, latest, error)) {

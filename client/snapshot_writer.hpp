@@ -2,7 +2,9 @@
 // <dir>/<model>-<seq>.<ext> and a stable <dir>/<model>-latest.<ext>, both complete files.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <optional>
 #include <string>
@@ -22,10 +24,12 @@ bool write_mesh_atomically(const geometry::Mesh& mesh, const std::string& path, 
                            std::string* error);
 
 // Numbers snapshots per model, continuing after the highest already in the directory,
-// so that a restarted client never overwrites an earlier run's snapshots.
+// so that a restarted client never overwrites an earlier run's snapshots. Keeps the newest
+// `keep` numbered files per model (0: all), an earlier run's included, so that a client
+// that runs for months does not fill its disk.
 class SnapshotWriter {
  public:
-  SnapshotWriter(std::string directory, geometry::MeshFormat format);
+  SnapshotWriter(std::string directory, geometry::MeshFormat format, std::size_t keep = 0);
 
   // The numbered file's path on success; nullopt with *error set on failure (nothing is
   // left behind but the previous snapshots).
@@ -35,14 +39,18 @@ class SnapshotWriter {
   const std::string& directory() const { return directory_; }
   geometry::MeshFormat format() const { return format_; }
   std::uint64_t written() const { return written_; }
+  std::uint64_t removed() const { return removed_; }  // old numbered files deleted to keep `keep`
 
  private:
-  std::uint64_t next_sequence(const std::string& model);
+  // The model's numbered files, oldest first: those on disk when first asked, then each written.
+  std::deque<std::uint64_t>& numbered(const std::string& model);
+  std::string numbered_path(const std::string& model, std::uint64_t sequence) const;
 
   std::string directory_;
   geometry::MeshFormat format_;
-  std::map<std::string, std::uint64_t> next_;  // per safe model name
-  std::uint64_t written_ = 0;
+  std::size_t keep_;
+  std::map<std::string, std::deque<std::uint64_t>> numbered_;  // per safe model name
+  std::uint64_t written_ = 0, removed_ = 0;
 };
 
 }  // namespace meshcast::client

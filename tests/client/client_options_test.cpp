@@ -58,6 +58,7 @@ TEST(ClientOptionsTest, Defaults) {
   EXPECT_EQ(o.rcvbuf, 8 << 20);
   EXPECT_EQ(o.queue, 16384u);
   EXPECT_EQ(o.max_vertices, Rebuilder::kDefaultMaxVertices);
+  EXPECT_EQ(o.keep, 100u);
   EXPECT_EQ(o.log_level, "info");
   EXPECT_FALSE(o.verify_key);
   EXPECT_FALSE(o.check);
@@ -68,7 +69,7 @@ TEST(ClientOptionsTest, EveryValueIsRead) {
                                       "--status", "s.json", "--metrics", "m.prom", "--status-every", "250ms",
                                       "--exit-when", "complete", "--timeout", "2m", "--roi", "sphere:1,-2,3.5,0.25",
                                       "--buffer", "1M", "--early", "in-turn", "--rcvbuf", "32M", "--queue", "99",
-                                      "--max-vertices", "5000", "--log-level", "debug", "--check"}));
+                                      "--max-vertices", "5000", "--keep", "0", "--log-level", "debug", "--check"}));
   EXPECT_EQ(o.interface, "127.0.0.1");
   EXPECT_EQ(o.format, meshcast::geometry::MeshFormat::obj);
   EXPECT_EQ(o.snapshot_every, 30s);
@@ -86,6 +87,7 @@ TEST(ClientOptionsTest, EveryValueIsRead) {
   EXPECT_EQ(o.rcvbuf, 32 << 20);
   EXPECT_EQ(o.queue, 99u);
   EXPECT_EQ(o.max_vertices, 5000u);
+  EXPECT_EQ(o.keep, 0u);
   EXPECT_EQ(o.log_level, "debug");
   EXPECT_TRUE(o.check);
 }
@@ -118,7 +120,7 @@ TEST(ClientOptionsTest, BadValuesAreOneLine) {
   const std::vector<std::vector<std::string>> rejected_by_cli11 = {
       {"--format", "xyz"},  {"--exit-when", "never"}, {"--early", "now"},     {"--queue", "0"},
       {"--timeout", "-1s"}, {"--buffer", "lots"},     {"--log-level", "loud"}, {"--max-vertices", "3"},
-      {"--max-vertices", "-1"}};
+      {"--max-vertices", "-1"}, {"--keep", "-1"}};
   for (const auto& bad : rejected_by_cli11) {
     const auto error = error_of(bad);
     EXPECT_FALSE(error.empty()) << bad[0] << " " << bad[1];

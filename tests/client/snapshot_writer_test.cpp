@@ -98,6 +98,32 @@ TEST_F(SnapshotWriterTest, NumberingContinuesAfterAnEarlierRun) {
   EXPECT_EQ(fs::path(*other).filename(), "other-000002.off");
 }
 
+// --keep: the newest numbered files per model stay, an earlier run's counted in; the latest
+// name, other models and other formats are not touched.
+TEST_F(SnapshotWriterTest, KeepsTheNewestNumberedFilesOfAModel) {
+  std::string error;
+  {
+    SnapshotWriter writer(dir_.string(), geometry::MeshFormat::off);  // keep 0: all
+    for (int i = 0; i < 3; ++i) ASSERT_TRUE(writer.write(tetrahedron(), "m", &error)) << error;
+    ASSERT_TRUE(writer.write(tetrahedron(), "other", &error)) << error;
+    EXPECT_EQ(writer.removed(), 0u);
+  }
+  SnapshotWriter ply(dir_.string(), geometry::MeshFormat::ply, 1);
+  ASSERT_TRUE(ply.write(tetrahedron(), "m", &error)) << error;
+  SnapshotWriter writer(dir_.string(), geometry::MeshFormat::off, 2);
+  ASSERT_TRUE(writer.write(tetrahedron(), "m", &error)) << error;
+  EXPECT_EQ(writer.removed(), 2u);
+  EXPECT_EQ(names(), (std::vector<std::string>{"m-000001.ply", "m-000003.off", "m-000004.off", "m-latest.off",
+                                               "m-latest.ply", "other-000001.off", "other-latest.off"}));
+  ASSERT_TRUE(writer.write(tetrahedron(), "m", &error)) << error;
+  EXPECT_EQ(writer.removed(), 3u);
+  EXPECT_TRUE(fs::exists(dir_ / "m-000004.off"));
+  EXPECT_TRUE(fs::exists(dir_ / "m-000005.off"));
+  EXPECT_FALSE(fs::exists(dir_ / "m-000003.off"));
+  auto latest = geometry::read_mesh(writer.latest_path("m"));
+  ASSERT_TRUE(latest.ok()) << latest.error;
+}
+
 TEST_F(SnapshotWriterTest, ModelNamesFromTheNetworkCannotLeaveTheDirectory) {
   EXPECT_EQ(safe_model_name("../../etc/passwd"), "_.._etc_passwd");
   EXPECT_EQ(safe_model_name(""), "model");
