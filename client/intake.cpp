@@ -10,6 +10,7 @@ void Intake::on_datagram(std::span<const std::uint8_t> datagram) {
     std::lock_guard lock(mutex_);
     ++view_.queue_drops;
     if (!view_.first_packet) view_.first_packet = now;
+    view_.last_packet = now;
     return;
   }
   auto event = session_.push(datagram);
@@ -32,6 +33,7 @@ void Intake::on_datagram(std::span<const std::uint8_t> datagram) {
 void Intake::update_view(std::chrono::steady_clock::time_point now) {
   std::lock_guard lock(mutex_);
   if (!view_.first_packet) view_.first_packet = now;
+  view_.last_packet = now;
   view_.counters = session_.counters();
   view_.state = session_.state();
   view_.vertices_received = session_.vertices_received();

@@ -32,7 +32,7 @@ struct SessionView {
   std::string model;
   std::uint64_t vertices_received = 0;
   std::uint64_t vertices_total = 0;
-  std::optional<std::chrono::steady_clock::time_point> first_packet;
+  std::optional<std::chrono::steady_clock::time_point> first_packet, last_packet;
   std::uint64_t queue_drops = 0;
 };
 

@@ -29,6 +29,7 @@ RebuildThread::RebuildThread(const ClientOptions& options, WorkQueue& queue, con
 
 Finish RebuildThread::run(Clock::time_point start) {
   start_ = start;
+  silence_.emplace(start, kSilenceWarning);
   started_at_ = unix_now() - std::chrono::duration<double>(Clock::now() - start).count();
   next_status_ = start_;
   next_snapshot_ = options_.snapshot_every ? start_ + *options_.snapshot_every : Clock::time_point::max();
@@ -61,7 +62,7 @@ Finish RebuildThread::run(Clock::time_point start) {
       next_watchdog = now + *watchdog / 2;
     }
     if (options_.timeout && now - start_ >= *options_.timeout) {
-      spdlog::warn("timed out after {} s in state {}", std::chrono::duration<double>(now - start_).count(), state());
+      spdlog::warn("timed out after {:.1f} s in state {}", std::chrono::duration<double>(now - start_).count(), state());
       finish = Finish::timed_out;
       break;
     }
@@ -173,8 +174,7 @@ std::optional<double> RebuildThread::unix_time(const std::optional<Clock::time_p
   return started_at_ + std::chrono::duration<double>(*t - start_).count();
 }
 
-StatusReport RebuildThread::report() const {
-  const SessionView view = intake_.view();
+StatusReport RebuildThread::report(const SessionView& view) const {
   StatusReport r;
   if (view.id) {
     char text[17];
@@ -214,14 +214,17 @@ StatusReport RebuildThread::report() const {
   r.started_at = started_at_;
   r.updated_at = unix_now();
   r.first_packet_at = unix_time(view.first_packet);
+  r.last_packet_at = unix_time(view.last_packet);
   r.base_at = unix_time(base_at_);
   r.complete_at = unix_time(complete_at_);
   return r;
 }
 
 void RebuildThread::write_status() {
-  const auto r = report();
+  const SessionView view = intake_.view();
+  const auto r = report(view);
   warn_if_falling_behind(r);
+  warn_if_silent(view);
   if (status_.enabled()) {
     std::string error;
     if (status_.write(r, &error))
@@ -249,6 +252,28 @@ void RebuildThread::warn_if_falling_behind(const StatusReport& r) {
   warned_queue_drops_ = r.queue_drops;
   warned_kernel_drops_ = r.kernel_drops;
   warned_at_ = now;
+}
+
+void RebuildThread::warn_if_silent(const SessionView& view) {
+  const auto now = Clock::now();
+  switch (silence_->update(view.last_packet, now)) {
+    case SilenceWatch::Change::none: break;
+    case SilenceWatch::Change::never_heard:
+      spdlog::warn("no datagram in {} s since joining {}{}: check the group, the interface, that the server sends, "
+                   "and the firewall",
+                   std::chrono::duration_cast<std::chrono::seconds>(now - start_).count(), options_.group_text,
+                   options_.interface.empty() ? "" : " on " + options_.interface);
+      break;
+    case SilenceWatch::Change::went_quiet:
+      spdlog::warn("no datagram for {} s: the broadcast stopped, or the network is down; the model so far stays "
+                   "(state {})",
+                   std::chrono::duration_cast<std::chrono::seconds>(now - *view.last_packet).count(), state());
+      break;
+    case SilenceWatch::Change::heard_again:
+      spdlog::info("datagrams again, after {:.1f} s without one",
+                   std::chrono::duration<double>(silence_->last_silence()).count());
+      break;
+  }
 }
 
 }  // namespace meshcast::client

@@ -16,6 +16,7 @@
 #include "client/intake.hpp"
 #include "client/rebuilder.hpp"
 #include "client/receiver.hpp"
+#include "client/silence_watch.hpp"
 #include "client/snapshot_writer.hpp"
 #include "client/status_writer.hpp"
 #include "common/repeated_failure.hpp"
@@ -52,12 +53,15 @@ class RebuildThread {
   void snapshot(const char* why, const geometry::Mesh& mesh);
   std::optional<double> since_start(const std::optional<Clock::time_point>& t) const;
   std::optional<double> unix_time(const std::optional<Clock::time_point>& t) const;
-  StatusReport report() const;
+  StatusReport report(const SessionView& view) const;
   void write_status();
   void warn_if_falling_behind(const StatusReport& r);
+  void warn_if_silent(const SessionView& view);
 
   static constexpr std::size_t kSlice = 16;  // vertex packets per piece
   static constexpr auto kDropWarningEvery = std::chrono::seconds(10);
+  // A broadcast paces its datagrams evenly, so this long without one is not a slow server.
+  static constexpr auto kSilenceWarning = std::chrono::seconds(30);
 
   const ClientOptions& options_;
   WorkQueue& queue_;
@@ -75,6 +79,7 @@ class RebuildThread {
   std::optional<Clock::time_point> base_at_, complete_at_;
   std::uint64_t warned_queue_drops_ = 0, warned_kernel_drops_ = 0;
   std::optional<Clock::time_point> warned_at_;
+  std::optional<SilenceWatch> silence_;  // from run()
   std::uint64_t session_serial_ = 0;  // one per base mesh built
   std::optional<std::pair<std::uint64_t, std::uint64_t>> snapshot_of_;  // session serial, vertices applied
   std::string last_snapshot_;

@@ -80,6 +80,7 @@ nlohmann::json to_json(const StatusReport& r) {
   j["started_at"] = iso_time(r.started_at);
   j["updated_at"] = iso_time(r.updated_at);
   j["first_packet_at"] = optional_time(r.first_packet_at);
+  j["last_packet_at"] = optional_time(r.last_packet_at);
   j["base_at"] = optional_time(r.base_at);
   j["complete_at"] = optional_time(r.complete_at);
   return j;
@@ -129,6 +130,8 @@ std::string to_prometheus(const StatusReport& r) {
   if (const auto s = r.seconds_to_first_packet) gauge("seconds_to_first_packet", "Start to first datagram.", *s);
   if (r.seconds_to_base) gauge("seconds_to_base", "Start to base mesh complete.", *r.seconds_to_base);
   if (r.seconds_to_complete) gauge("seconds_to_complete", "Start to model complete.", *r.seconds_to_complete);
+  // An alert on time() minus this finds a broadcast gone quiet (the log says so after 30 s).
+  if (r.last_packet_at) gauge("last_packet_timestamp_seconds", "When the last datagram came.", *r.last_packet_at);
   gauge("updated_timestamp_seconds", "When this file was written.", r.updated_at);
   return out.str();
 }

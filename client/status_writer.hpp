@@ -41,7 +41,7 @@ struct StatusReport {
   std::optional<double> seconds_to_first_packet, seconds_to_base, seconds_to_complete;
   // Unix times in seconds.
   double started_at = 0, updated_at = 0;
-  std::optional<double> first_packet_at, base_at, complete_at;
+  std::optional<double> first_packet_at, last_packet_at, base_at, complete_at;
 };
 
 nlohmann::json to_json(const StatusReport& report);

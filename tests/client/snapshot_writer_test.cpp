@@ -166,6 +166,8 @@ TEST_F(SnapshotWriterTest, StatusJsonAndMetricsCarryTheDesignFields) {
   r.seconds_to_base = 1.25;
   r.started_at = 1700000000.0;
   r.updated_at = 1700000001.5;
+  r.last_packet_at = 1700000001.25;
+  r.vertices_over_cap = 3;
   const std::string status = (dir_ / "status.json").string();
   const std::string metrics = (dir_ / "client.prom").string();
   StatusWriter writer(status, metrics);
@@ -175,13 +177,16 @@ TEST_F(SnapshotWriterTest, StatusJsonAndMetricsCarryTheDesignFields) {
   const auto j = nlohmann::json::parse(in);
   for (const char* field : {"session", "state", "vertices_inserted", "vertices_total", "packets_received",
                             "packets_duplicate", "packets_invalid", "packets_lost_estimate", "seconds_to_first_packet",
-                            "seconds_to_base", "seconds_to_complete", "queue_drops", "started_at", "updated_at"})
+                            "seconds_to_base", "seconds_to_complete", "queue_drops", "started_at", "updated_at", "last_packet_at",
+                            "vertices_over_cap"})
     EXPECT_TRUE(j.contains(field)) << field;
   EXPECT_EQ(j["state"], "building");
   EXPECT_EQ(j["vertices_total"], 20);
   EXPECT_DOUBLE_EQ(j["seconds_to_base"].get<double>(), 1.25);
   EXPECT_TRUE(j["seconds_to_complete"].is_null());
   EXPECT_EQ(j["started_at"], "2023-11-14T22:13:20.000Z");
+  EXPECT_EQ(j["last_packet_at"], "2023-11-14T22:13:21.250Z");
+  EXPECT_EQ(j["vertices_over_cap"], 3);
   std::ifstream prom(metrics);
   std::stringstream text;
   text << prom.rdbuf();
@@ -189,6 +194,8 @@ TEST_F(SnapshotWriterTest, StatusJsonAndMetricsCarryTheDesignFields) {
   EXPECT_NE(text.str().find("model=\"fan\\\"disk\""), std::string::npos);
   EXPECT_NE(text.str().find("meshcast_client_state{state=\"building\"} 1\n"), std::string::npos);
   EXPECT_EQ(text.str().find("seconds_to_complete"), std::string::npos);
+  EXPECT_NE(text.str().find("meshcast_client_last_packet_timestamp_seconds 1700000001.25\n"), std::string::npos);
+  EXPECT_NE(text.str().find("meshcast_client_vertices_over_cap 3\n"), std::string::npos);
 }
 
 }  // namespace
