@@ -62,7 +62,8 @@ Finish RebuildThread::run(Clock::time_point start) {
       next_watchdog = now + *watchdog / 2;
     }
     if (options_.timeout && now - start_ >= *options_.timeout) {
-      spdlog::warn("timed out after {:.1f} s in state {}", std::chrono::duration<double>(now - start_).count(), state());
+      spdlog::warn("timed out after {:.1f} s in state {}", std::chrono::duration<double>(now - start_).count(),
+                   state());
       finish = Finish::timed_out;
       break;
     }

@@ -194,7 +194,8 @@ TEST_F(SnapshotWriterTest, StatusJsonAndMetricsCarryTheDesignFields) {
   EXPECT_NE(text.str().find("model=\"fan\\\"disk\""), std::string::npos);
   EXPECT_NE(text.str().find("meshcast_client_state{state=\"building\"} 1\n"), std::string::npos);
   EXPECT_EQ(text.str().find("seconds_to_complete"), std::string::npos);
-  EXPECT_NE(text.str().find("meshcast_client_last_packet_timestamp_seconds 1700000001.25\n"), std::string::npos);
+  EXPECT_NE(text.str().find("meshcast_client_last_packet_timestamp_seconds 1700000001.25\n"),
+            std::string::npos);
   EXPECT_NE(text.str().find("meshcast_client_vertices_over_cap 3\n"), std::string::npos);
 }
 
