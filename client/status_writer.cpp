@@ -2,11 +2,11 @@
 
 #include <cstdio>
 #include <ctime>
-#include <sstream>
 
 #include <spdlog/spdlog.h>
 
 #include "common/atomic_file.hpp"
+#include "common/prometheus_text.hpp"
 
 namespace meshcast::client {
 namespace {
@@ -29,20 +29,6 @@ std::string iso_time(double unix_seconds) {
 
 nlohmann::json optional_time(const std::optional<double>& value) {
   return value ? nlohmann::json(iso_time(*value)) : nlohmann::json(nullptr);
-}
-
-// Label values are escaped as the exposition format asks: backslash, quote, newline.
-std::string label_value(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '\\' || c == '"') out.push_back('\\');
-    if (c == '\n') {
-      out += "\\n";
-      continue;
-    }
-    out.push_back(c);
-  }
-  return out;
 }
 
 }  // namespace
@@ -87,25 +73,15 @@ nlohmann::json to_json(const StatusReport& r) {
 }
 
 std::string to_prometheus(const StatusReport& r) {
-  std::ostringstream out;
-  out.precision(17);
-  auto metric = [&](const char* name, const char* type, const char* help, double value) {
-    out << "# HELP meshcast_client_" << name << ' ' << help << '\n'
-        << "# TYPE meshcast_client_" << name << ' ' << type << '\n'
-        << "meshcast_client_" << name << ' ' << value << '\n';
-  };
-  out << "# HELP meshcast_client_info The session and model being received.\n"
-      << "# TYPE meshcast_client_info gauge\n"
-      << "meshcast_client_info{session=\"" << label_value(r.session) << "\",model=\"" << label_value(r.model)
-      << "\",state=\"" << label_value(r.state) << "\",group=\"" << label_value(r.group) << "\"} 1\n";
-  const char* states[] = {"listening", "base", "building", "complete"};
-  out << "# HELP meshcast_client_state 1 for the state the session is in.\n"
-      << "# TYPE meshcast_client_state gauge\n";
-  for (const char* s : states) out << "meshcast_client_state{state=\"" << s << "\"} " << (r.state == s ? 1 : 0) << '\n';
+  common::PrometheusText out("meshcast_client_");
+  out.family("info", "gauge", "The session and model being received.");
+  out.sample("info", 1, {{"session", r.session}, {"model", r.model}, {"state", r.state}, {"group", r.group}});
+  out.family("state", "gauge", "1 for the state the session is in.");
+  for (const char* s : {"listening", "base", "building", "complete"}) out.sample("state", r.state == s, {{"state", s}});
   auto counter = [&](const char* name, const char* help, std::uint64_t n) {
-    metric(name, "counter", help, static_cast<double>(n));
+    out.metric(name, "counter", help, static_cast<double>(n));
   };
-  auto gauge = [&](const char* name, const char* help, double value) { metric(name, "gauge", help, value); };
+  auto gauge = [&](const char* name, const char* help, double value) { out.metric(name, "gauge", help, value); };
   counter("sessions_total", "Sessions adopted.", r.sessions);
   gauge("vertices_inserted", "Stream vertices inserted into the mesh.", static_cast<double>(r.vertices_inserted));
   gauge("vertices_received", "Distinct stream vertices received.", static_cast<double>(r.vertices_received));
