@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/atomic_file.hpp"
 #include "common/cli_units.hpp"
 #include "common/logging.hpp"
 #include "common/mesh_formats/text_tokens.hpp"
@@ -26,6 +27,9 @@ const std::set<std::string>& channel_keys() {
                                           "cycles", "sign-key", "rebuild-tolerance", "check-rounds"};
   return keys;
 }
+
+// Keys of the process, not of a channel: at the top level only.
+constexpr const char* kProcessKeys[] = {"log-level", "metrics"};
 
 std::string normalize_key(std::string key) {
   std::replace(key.begin(), key.end(), '_', '-');
@@ -185,8 +189,10 @@ std::optional<CommandLine> parse_command_line(int argc, const char* const* argv,
   option("seed", "seed of the drop pattern (default 1)")->type_name("S");
   option("cycles", "send this many cycles, then stop (default: until SIGTERM)")->type_name("N");
   option("sign-key", "sign every datagram with this Ed25519 secret key (meshcast-keygen)")->type_name("FILE");
-  std::string log_level;
+  std::string log_level, metrics;
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off (default info)")->type_name("LEVEL");
+  app.add_option("--metrics", metrics, "Prometheus textfile of what each channel sent (for node_exporter), every 1 s")
+      ->type_name("FILE");
   app.add_option("--config", result.config_path, "config file: top-level defaults and one [section] per channel")
       ->type_name("FILE");
   app.add_flag("--check", result.check, "check the options, config and models, print what would be sent, exit");
@@ -198,6 +204,7 @@ std::optional<CommandLine> parse_command_line(int argc, const char* const* argv,
     if (app.count("--" + key) > 0) result.settings[key] = value;
   }
   if (app.count("--log-level") > 0) result.settings["log-level"] = log_level;
+  if (app.count("--metrics") > 0) result.settings["metrics"] = metrics;
   *exit_code = 0;
   return result;
 }
@@ -243,15 +250,25 @@ ServerConfig resolve_config(const CommandLine& command_line) {
   if (auto it = top.find("log-level"); it != top.end()) {
     if (!common::is_log_level(it->second)) throw ConfigError("unknown log level: " + it->second);
     config.log_level = it->second;
-    top.erase(it);
   }
+  if (auto it = top.find("metrics"); it != top.end()) {
+    if (const auto why = common::unwritable_file(it->second); !why.empty())
+      throw ConfigError("metrics file " + it->second + ": " + why);
+    config.metrics_path = it->second;
+  }
+  // The process's own settings, not a channel's.
+  const auto drop_process_keys = [](Settings& s) {
+    for (const char* key : kProcessKeys) s.erase(key);
+  };
+  drop_process_keys(top);
   if (sections.empty()) {
     config.channels.push_back(make_channel("main", top));
   } else {
     for (const auto& [name, section] : sections) {
-      if (section.count("log-level")) throw ConfigError("channel [" + name + "]: log-level belongs at the top level");
+      for (const char* key : kProcessKeys)
+        if (section.count(key)) throw ConfigError("channel [" + name + "]: " + key + " belongs at the top level");
       Settings s = merged(section);
-      s.erase("log-level");
+      drop_process_keys(s);
       config.channels.push_back(make_channel(name, s));
     }
   }

@@ -44,6 +44,7 @@ struct ChannelConfig {
 
 struct ServerConfig {
   std::string log_level = "info";
+  std::string metrics_path;  // --metrics: a Prometheus textfile, rewritten every second; empty: none
   std::vector<ChannelConfig> channels;
 };
 

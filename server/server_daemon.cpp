@@ -1,8 +1,10 @@
 #include "server/server_daemon.hpp"
 
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include <sys/prctl.h>
 
@@ -10,10 +12,12 @@
 #include <asio/post.hpp>
 #include <spdlog/spdlog.h>
 
+#include "common/atomic_file.hpp"
 #include "common/logging.hpp"
 #include "common/sd_notify.hpp"
 #include "common/units.hpp"
 #include "server/decompose/decomposer.hpp"
+#include "server/server_metrics.hpp"
 
 namespace meshcast::server {
 namespace {
@@ -41,7 +45,8 @@ ServerDaemon::ServerDaemon(CommandLine command_line, const ServerConfig& config,
       check_(std::move(check)),
       signals_(io_, SIGINT, SIGTERM, SIGHUP),
       status_timer_(io_),
-      watchdog_timer_(io_) {
+      watchdog_timer_(io_),
+      metrics_path_(config.metrics_path) {
   // Everything that can fail comes before the first log line, so bad input is one line.
   auto broadcasts = prepare_models(config);
   if (stopping_) return;  // run() says so and returns
@@ -136,6 +141,7 @@ int ServerDaemon::run() {
   io_.run();
   if (reload_thread_.joinable()) reload_thread_.join();
   if (reload_abandoned_) spdlog::info("a reload was still preparing its models: abandoned");
+  write_metrics();  // the final counts
   std::uint64_t datagrams = 0;
   for (const auto& channel : channels_) datagrams += channel->stats().datagrams;
   spdlog::info("stopped after {} datagrams", datagrams);
@@ -220,6 +226,7 @@ void ServerDaemon::apply(ServerConfig config, std::vector<Broadcast> broadcasts)
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
   }
+  metrics_path_ = config.metrics_path;
   // Match first, open second, swap last: if a socket fails to open, nothing has changed.
   std::vector<int> reuse(config.channels.size(), -1);
   std::vector<bool> taken(channels_.size(), false);
@@ -291,6 +298,7 @@ void ServerDaemon::do_status() {
                   common::format_rate(rate).c_str(), static_cast<unsigned long long>(dropped),
                   static_cast<unsigned long long>(errors));
     common::notify_status(status);
+    write_metrics();
     if (++status_ticks_ % kLogEveryTicks == 0) {
       spdlog::info("{}", status);
     } else {
@@ -308,6 +316,25 @@ void ServerDaemon::do_watchdog() {
   watchdog_timer_.async_wait([this](const std::error_code& ec) {
     if (!ec && !stopping_) do_watchdog();
   });
+}
+
+void ServerDaemon::write_metrics() {
+  if (metrics_path_.empty()) return;
+  std::vector<ChannelMetrics> metrics;
+  for (const auto& channel : channels_) {
+    char session[17];
+    const auto id = static_cast<unsigned long long>(channel->carousel().session_id());
+    std::snprintf(session, sizeof session, "%016llx", id);
+    metrics.push_back({channel->config().name, channel->carousel().announce().model_name, session,
+                       channel->config().group.to_string(), channel->config().rate_bps, wire_bytes(*channel),
+                       std::chrono::duration<double>(channel->carousel().cycle_time()).count(), channel->stats()});
+  }
+  const double now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  std::string error;
+  if (common::write_file_atomically(metrics_path_, to_prometheus(metrics, now), &error))
+    metrics_failure_.succeeded();
+  else
+    metrics_failure_.failed(error);
 }
 
 }  // namespace meshcast::server

@@ -13,6 +13,7 @@
 #include <asio/signal_set.hpp>
 #include <asio/steady_timer.hpp>
 
+#include "common/repeated_failure.hpp"
 #include "server/channel.hpp"
 #include "server/server_config.hpp"
 
@@ -42,6 +43,7 @@ class ServerDaemon {
   void start_reload();
   void apply(ServerConfig config, std::vector<Broadcast> broadcasts);
   void do_status();
+  void write_metrics();
   void do_watchdog();
 
   CommandLine command_line_;
@@ -64,6 +66,8 @@ class ServerDaemon {
   std::uint64_t last_wire_bytes_ = 0;
   std::chrono::steady_clock::time_point last_status_;
   int status_ticks_ = 0;
+  std::string metrics_path_;  // --metrics; a reload may change it
+  common::RepeatedFailure metrics_failure_{"metrics", "written again", std::chrono::minutes(1)};
 };
 
 }  // namespace meshcast::server

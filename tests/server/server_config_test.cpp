@@ -145,6 +145,22 @@ TEST(ServerConfigTest, BadValuesAreOneLineErrors) {
   std::filesystem::remove(twice);
 }
 
+// --metrics belongs to the process, as --log-level does: the top level, or the command line.
+TEST(ServerConfigTest, MetricsBelongsToTheProcessAndMustBeWritable) {
+  const auto metrics = (std::filesystem::temp_directory_path() / "meshcast-server-test.prom").string();
+  const auto top = config_file("metrics = \"" + metrics + "\"\n[a]\nmodel = m.mcs\ngroup = \"239.255.0.1:5000\"\n");
+  EXPECT_EQ(resolve_config(parse({"--config", top})).metrics_path, metrics);
+  const auto given = parse({"--model", "m.mcs", "--group", "239.255.0.1:5000", "--metrics", metrics});
+  EXPECT_EQ(resolve_config(given).metrics_path, metrics);
+  EXPECT_TRUE(resolve_config(parse({"--model", "m.mcs", "--group", "239.255.0.1:5000"})).metrics_path.empty());
+  const auto in_section = config_file("[a]\nmodel = m.mcs\ngroup = \"239.255.0.1:5000\"\nmetrics = x.prom\n");
+  EXPECT_EQ(error_of({"--config", in_section}), "channel [a]: metrics belongs at the top level");
+  EXPECT_EQ(error_of({"--model", "m.mcs", "--group", "239.255.0.1:5000", "--metrics", "/nonexistent/x.prom"}),
+            "metrics file /nonexistent/x.prom: no such folder: /nonexistent");
+  std::filesystem::remove(top);
+  std::filesystem::remove(in_section);
+}
+
 TEST(ServerConfigTest, UnknownOptionsAndHelp) {
   const char* bad[] = {"meshcast-server", "--frobnicate"};
   int exit_code = -1;

@@ -22,6 +22,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <optional>
 #include <random>
@@ -429,8 +430,9 @@ TEST(ServerLoopbackTest, CyclesSendsThatManyThenExits) {
   const server::Carousel expected(proto::packetize(stream, 1200), 4, 8'000'000);
   const auto g = group(10) + ":" + std::to_string(port(10));
   Receiver receiver(g);
+  const auto metrics = dir / "server.prom";
   Daemon daemon({"--model", (dir / "model.mcs").string(), "--group", g, "--interface", "127.0.0.1", "--rate", "8M",
-                 "--j", "4", "--cycles", "2"},
+                 "--j", "4", "--cycles", "2", "--metrics", metrics.string()},
                 dir / "server.log");
   ASSERT_TRUE(daemon.started());
   ASSERT_EQ(daemon.wait(20s), 0) << daemon.log();
@@ -443,6 +445,13 @@ TEST(ServerLoopbackTest, CyclesSendsThatManyThenExits) {
   EXPECT_NE(log.find("stops after 2 cycles"), std::string::npos) << log;
   EXPECT_NE(log.find("sent 2 cycles: stopping"), std::string::npos) << log;
   EXPECT_NE(log.find("stopped after " + std::to_string(2 * per_cycle) + " datagrams"), std::string::npos) << log;
+  // --metrics: the final counts, written on the way out.
+  std::ifstream in(metrics);
+  const std::string prom((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(prom.find("meshcast_server_datagrams_total{channel=\"main\"} " + std::to_string(2 * per_cycle) + "\n"),
+            std::string::npos)
+      << prom;
+  EXPECT_NE(prom.find("meshcast_server_cycles_total{channel=\"main\"} 2\n"), std::string::npos) << prom;
 }
 
 // A one-triangle model at 1 Gbit/s: the whole run goes out in the first burst, before the
