@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include "client/event_slices.hpp"
+#include "proto/datagram.hpp"
 #include "common/sd_notify.hpp"
 
 namespace meshcast::client {
@@ -177,11 +178,7 @@ std::optional<double> RebuildThread::unix_time(const std::optional<Clock::time_p
 
 StatusReport RebuildThread::report(const SessionView& view) const {
   StatusReport r;
-  if (view.id) {
-    char text[17];
-    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(*view.id));
-    r.session = text;
-  }
+  if (view.id) r.session = proto::session_hex(*view.id);
   r.model = view.model;
   r.state = state();
   r.group = options_.group_text;

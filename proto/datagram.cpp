@@ -1,11 +1,18 @@
 #include "proto/datagram.hpp"
 
 #include <cassert>
+#include <cstdio>
 
 #include "proto/byte_io.hpp"
 #include "proto/crc32c.hpp"
 
 namespace meshcast::proto {
+
+std::string session_hex(std::uint64_t session_id) {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(session_id));
+  return text;
+}
 
 std::vector<std::uint8_t> frame(const Header& header, std::span<const std::uint8_t> payload) {
   const std::size_t signature = (header.flags & flags::signed_packet) ? kSignatureSize : 0;

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "proto/result.hpp"
@@ -32,6 +33,9 @@ struct Header {
   std::uint64_t session_id = 0;
   std::uint32_t sequence = 0;  // position of this datagram in the cycle
 };
+
+// A session id as the logs, status files and metrics show it: 16 hex digits.
+std::string session_hex(std::uint64_t session_id);
 
 struct Frame {
   Header header;

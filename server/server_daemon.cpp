@@ -17,6 +17,7 @@
 #include "common/sd_notify.hpp"
 #include "common/units.hpp"
 #include "server/decompose/decomposer.hpp"
+#include "proto/datagram.hpp"
 #include "server/server_metrics.hpp"
 
 namespace meshcast::server {
@@ -322,10 +323,8 @@ void ServerDaemon::write_metrics() {
   if (metrics_path_.empty()) return;
   std::vector<ChannelMetrics> metrics;
   for (const auto& channel : channels_) {
-    char session[17];
-    const auto id = static_cast<unsigned long long>(channel->carousel().session_id());
-    std::snprintf(session, sizeof session, "%016llx", id);
-    metrics.push_back({channel->config().name, channel->carousel().announce().model_name, session,
+    metrics.push_back({channel->config().name, channel->carousel().announce().model_name,
+                       proto::session_hex(channel->carousel().session_id()),
                        channel->config().group.to_string(), channel->config().rate_bps, wire_bytes(*channel),
                        std::chrono::duration<double>(channel->carousel().cycle_time()).count(), channel->stats()});
   }
