@@ -5,8 +5,8 @@
 #include <spdlog/spdlog.h>
 
 #include "client/event_slices.hpp"
-#include "proto/datagram.hpp"
 #include "common/sd_notify.hpp"
+#include "proto/datagram.hpp"
 
 namespace meshcast::client {
 namespace {

@@ -85,7 +85,7 @@ std::string SnapshotWriter::numbered_path(const std::string& model, std::uint64_
   return (fs::path(directory_) / numbered_name(model, sequence, format_)).string();
 }
 
-std::deque<std::uint64_t>& SnapshotWriter::numbered(const std::string& model) {
+std::vector<std::uint64_t>& SnapshotWriter::numbered(const std::string& model) {
   auto it = numbered_.find(model);
   if (it != numbered_.end()) return it->second;
   // What an earlier run left: "<model>-<digits>.<ext>".
@@ -105,7 +105,7 @@ std::deque<std::uint64_t>& SnapshotWriter::numbered(const std::string& model) {
     if (err == std::errc() && end == last) found.push_back(value);
   }
   std::sort(found.begin(), found.end());
-  return numbered_.emplace(model, std::deque<std::uint64_t>(found.begin(), found.end())).first->second;
+  return numbered_.emplace(model, std::move(found)).first->second;
 }
 
 std::optional<std::string> SnapshotWriter::write(const geometry::Mesh& mesh, std::string_view model_name,
@@ -137,9 +137,12 @@ std::optional<std::string> SnapshotWriter::write(const geometry::Mesh& mesh, std
   // The numbered file is there from now on, whatever happens to the latest one.
   numbered_files.push_back(sequence);
   // With keep 0 every file stays, and only the last number is remembered.
-  while (numbered_files.size() > std::max<std::size_t>(keep_, 1)) {
-    if (keep_ > 0 && ::unlink(numbered_path(model, numbered_files.front()).c_str()) == 0) ++removed_;
-    numbered_files.pop_front();
+  const std::size_t stay = std::max<std::size_t>(keep_, 1);
+  if (numbered_files.size() > stay) {
+    const auto gone = numbered_files.end() - static_cast<std::ptrdiff_t>(stay);
+    for (auto it = numbered_files.begin(); it != gone; ++it)
+      if (keep_ > 0 && ::unlink(numbered_path(model, *it).c_str()) == 0) ++removed_;
+    numbered_files.erase(numbered_files.begin(), gone);
   }
   if (linked) {
     if (!common::publish(latest_temporary, latest, error)) {

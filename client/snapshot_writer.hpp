@@ -4,11 +4,11 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <deque>
 #include <map>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "common/mesh.hpp"
 #include "common/mesh_io.hpp"
@@ -43,13 +43,13 @@ class SnapshotWriter {
 
  private:
   // The model's numbered files, oldest first: those on disk when first asked, then each written.
-  std::deque<std::uint64_t>& numbered(const std::string& model);
+  std::vector<std::uint64_t>& numbered(const std::string& model);
   std::string numbered_path(const std::string& model, std::uint64_t sequence) const;
 
   std::string directory_;
   geometry::MeshFormat format_;
   std::size_t keep_;
-  std::map<std::string, std::deque<std::uint64_t>> numbered_;  // per safe model name
+  std::map<std::string, std::vector<std::uint64_t>> numbered_;  // per safe model name; at most keep each
   std::uint64_t written_ = 0, removed_ = 0;
 };
 
