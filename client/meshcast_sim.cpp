@@ -170,6 +170,7 @@ int run(const Options& o) {
     j["coincident"] = s.coincident;
     j["rejected"] = s.rejected;
     j["outside_box"] = s.outside_box;
+    j["vertices_over_cap"] = rebuilder.over_cap();
     j["memory_bytes"] = engine->memory_bytes();
   }
 

@@ -62,6 +62,7 @@ TEST_F(SimTest, LosslessBroadcastCompletesInOneCycleWithLowError) {
   EXPECT_EQ(j["packets_sent"], j["packets_per_cycle"]);
   EXPECT_EQ(j["packets_received"], j["packets_sent"]);
   EXPECT_EQ(j["vertices_received"], j["stream_vertices"]);
+  EXPECT_EQ(j["vertices_over_cap"], 0);
   EXPECT_GT(j["vertices_inserted"].get<double>(), 0.95 * j["stream_vertices"].get<double>());
   EXPECT_LT(j["hausdorff"].get<double>(), 0.01);
   EXPECT_LT(j["rms"].get<double>(), 0.001);
