@@ -74,7 +74,9 @@ namespace {
 constexpr std::string_view kUniqueSuffix = "-XXXXXX";  // mkostemp's template
 }  // namespace
 
-bool write_file_atomically(const std::string& path, std::string_view content, std::string* error) {
+bool write_file_atomically(const std::string& path, std::string_view content, std::string* error,
+                           Durability durability) {
+  const bool synced = durability == Durability::synced;
   std::string temporary = temporary_path(path).append(kUniqueSuffix);
   const int fd = ::mkostemp(temporary.data(), O_CLOEXEC);
   if (fd < 0) return fail(error, "cannot create a file beside " + path);
@@ -90,11 +92,11 @@ bool write_file_atomically(const std::string& path, std::string_view content, st
   }
   // mkostemp makes the file 0600; these files are for other readers too.
   if (::fchmod(fd, 0644) != 0) return abandon(fd, temporary, error, "cannot chmod " + temporary);
-  if (::fsync(fd) != 0) return abandon(fd, temporary, error, "cannot fsync " + temporary);
+  if (synced && ::fsync(fd) != 0) return abandon(fd, temporary, error, "cannot fsync " + temporary);
   if (::close(fd) != 0) return abandon(-1, temporary, error, "cannot write " + path);
   if (std::rename(temporary.c_str(), path.c_str()) != 0)
     return abandon(-1, temporary, error, "cannot rename " + temporary + " to " + path);
-  return sync_path(parent_of(path), error);
+  return !synced || sync_path(parent_of(path), error);
 }
 
 std::size_t remove_stale_temporaries(const std::string& path, std::chrono::seconds min_age) {

@@ -24,10 +24,17 @@ bool publish(const std::string& temporary, const std::string& path, std::string*
 // "cannot write in DIR", "a folder, not a file").
 std::string unwritable_file(const std::string& path);
 
+// How write_file_atomically ends. synced: fsync the file, rename, fsync the directory, so the
+// new content survives a crash. renamed: rename only; readers still never see half a file,
+// and the call never waits for the disk (meshcast-server's metrics, rewritten every second
+// on the thread that paces the datagrams: an fsync there took up to 17 ms).
+enum class Durability { synced, renamed };
+
 // `content` into `path` (mode 0644), atomically: a hidden temporary file of a unique name
-// beside it (".<name>.tmp-XXXXXX", so two writers of one path never share one), fsync,
-// rename, directory fsync. On failure `path` is as it was and no temporary file is left.
-bool write_file_atomically(const std::string& path, std::string_view content, std::string* error);
+// beside it (".<name>.tmp-XXXXXX", so two writers of one path never share one), then as
+// `durability` says. On failure `path` is as it was and no temporary file is left.
+bool write_file_atomically(const std::string& path, std::string_view content, std::string* error,
+                           Durability durability = Durability::synced);
 
 // Removes write_file_atomically's temporaries beside `path` that were last written more than
 // `min_age` ago: what a writer killed mid-write (SIGKILL, power loss) left, one per kill. A

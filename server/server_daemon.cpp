@@ -330,7 +330,7 @@ void ServerDaemon::write_metrics() {
   }
   const double now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   std::string error;
-  if (common::write_file_atomically(metrics_path_, to_prometheus(metrics, now), &error))
+  if (common::write_file_atomically(metrics_path_, to_prometheus(metrics, now), &error, common::Durability::renamed))
     metrics_failure_.succeeded();
   else
     metrics_failure_.failed(error);

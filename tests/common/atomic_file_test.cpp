@@ -32,6 +32,18 @@ TEST_F(AtomicFileTest, ReplacesWholeFilesReadableByOthers) {
   EXPECT_EQ(st.st_mode & 0777, 0644u);
 }
 
+// Without the fsyncs, the same whole-file replacement.
+TEST_F(AtomicFileTest, RenamedOnlyStillReplacesWholeFiles) {
+  const std::string path = (dir_ / "server.prom").string();
+  std::string error;
+  ASSERT_TRUE(write_file_atomically(path, std::string(10000, 'a'), &error, Durability::renamed)) << error;
+  ASSERT_TRUE(write_file_atomically(path, "short", &error, Durability::renamed)) << error;
+  EXPECT_EQ(slurp(path), "short");
+  EXPECT_EQ(names(), std::vector<std::string>{"server.prom"});
+  EXPECT_FALSE(write_file_atomically((dir_ / "no" / "x.prom").string(), "x", &error, Durability::renamed));
+  EXPECT_EQ(names(), std::vector<std::string>{"server.prom"});
+}
+
 TEST_F(AtomicFileTest, AFailedWriteLeavesNothingBehind) {
   std::string error;
   // No such directory: nothing can be created.
