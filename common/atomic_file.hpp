@@ -1,6 +1,7 @@
 // Files that readers never see half-written: write to a temporary name in the same
 // directory, fsync it, rename it into place, fsync the directory. Snapshots, status and
-// metrics files, and meshcast-prep's stream files are all written this way.
+// metrics files, and meshcast-prep's stream files are all written this way (meshcast-server's
+// metrics without the fsyncs: Durability::renamed below).
 #pragma once
 
 #include <chrono>
