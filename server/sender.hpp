@@ -20,6 +20,7 @@
 #include "common/repeated_failure.hpp"
 #include "server/carousel.hpp"
 #include "server/pacer.hpp"
+#include "server/sender_stats.hpp"
 
 namespace meshcast::server {
 
@@ -33,14 +34,6 @@ struct SenderSettings {
   double drop = 0;                // fraction of datagrams dropped before sending
   std::uint64_t seed = 1;         // of the drop pattern
   std::uint64_t cycles = 0;       // stop after this many complete cycles; 0: never
-};
-
-struct SenderStats {
-  std::uint64_t datagrams = 0;    // handed to the socket
-  std::uint64_t bytes = 0;        // UDP payload bytes handed to the socket
-  std::uint64_t dropped = 0;      // by --drop
-  std::uint64_t send_errors = 0;  // refused by the socket (counted, then skipped)
-  std::uint64_t cycles = 0;       // complete cycles
 };
 
 class Sender : public std::enable_shared_from_this<Sender> {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "server/sender.hpp"
+#include "server/sender_stats.hpp"
 
 namespace meshcast::server {
 
