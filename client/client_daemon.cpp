@@ -56,6 +56,7 @@ int run_client(const ClientOptions& options) {
   common::ReceiverOptions receiver_options;
   receiver_options.interface = options.interface;
   receiver_options.rcvbuf = options.rcvbuf;
+  receiver_options.source = options.source;
   // Tune-in is the join: the kernel queues datagrams from then on, so every seconds_to_*
   // counts from here, not from when the threads are ready to read them.
   const auto start = RebuildThread::Clock::now();
@@ -73,8 +74,7 @@ int run_client(const ClientOptions& options) {
   Intake intake(session_options, queue);
   Receiver receiver(std::move(socket), [&intake](std::span<const std::uint8_t> d) { intake.on_datagram(d); });
   receiver.start();
-  spdlog::info("joined {}{}; receive buffer {} bytes", options.group_text,
-               options.interface.empty() ? std::string() : " on " + options.interface, receiver.receive_buffer());
+  spdlog::info("joined {}; receive buffer {} bytes", join_text(options), receiver.receive_buffer());
   common::notify_ready();
 
   RebuildThread worker(options, queue, intake, receiver, flags);

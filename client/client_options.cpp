@@ -45,6 +45,13 @@ RegionOfInterest parse_roi(const std::string& text) {
   throw UsageError("--roi must be sphere:X,Y,Z,R (R > 0) or box:X0,Y0,Z0,X1,Y1,Z1 (min <= max): " + text);
 }
 
+std::string join_text(const ClientOptions& o) {
+  std::string text = o.group_text;
+  if (!o.source.empty()) text += " from " + o.source;
+  if (!o.interface.empty()) text += " on " + o.interface;
+  return text;
+}
+
 std::optional<ClientOptions> parse_command_line(int argc, const char* const* argv, int* exit_code) {
   CLI::App app{"meshcast-client: tunes in to a meshcast group at any moment, rebuilds the model as vertices "
                "arrive, and writes snapshots",
@@ -57,6 +64,10 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
       ->required()
       ->type_name("ADDR:PORT");
   app.add_option("--interface", o.interface, "join on this interface (IPv4 address, name or index)")->type_name("IF");
+  app.add_option("--source", o.source,
+                 "hear only the sender with this address: a source-specific join (IGMPv3, MLDv2), so that the "
+                 "kernel drops every other sender's datagrams")
+      ->type_name("IP");
   app.add_option("--out", o.out, "directory for snapshots")->required()->type_name("DIR");
   app.add_option("--format", format, "snapshot format: ply (binary, default), obj, off, stl")
       ->check(common::unlabelled(CLI::IsMember({"ply", "obj", "off", "stl"})))
@@ -113,6 +124,7 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
   if (!endpoint) throw UsageError("--group: " + error);
   o.group = *endpoint;
   o.group_text = endpoint->to_string();
+  if (!o.source.empty() && !common::parse_source(o.source, o.group, &error)) throw UsageError("--source: " + error);
   o.format = *geometry::parse_mesh_format(format);
   if (!snapshot_every.empty()) {
     o.snapshot_every = common::parse_duration(snapshot_every);

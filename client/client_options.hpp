@@ -28,6 +28,7 @@ struct ClientOptions {
   common::GroupEndpoint group;
   std::string group_text;
   std::string interface;
+  std::string source;  // --source: a source-specific join; empty: any sender
   std::string out;
   geometry::MeshFormat format = geometry::MeshFormat::ply;
   std::optional<std::chrono::microseconds> snapshot_every;
@@ -48,6 +49,9 @@ struct ClientOptions {
   std::optional<common::PublicKey> verify_key;  // --verify-key: accept only datagrams it signed
   bool check = false;  // --check: validate everything, print what would be done, join nothing
 };
+
+// What the client joins, for its log lines: "239.255.0.1:5000 from 192.0.2.10 on eth0".
+std::string join_text(const ClientOptions& o);
 
 // nullopt with *exit_code = 0 after --help; throws UsageError for anything invalid.
 std::optional<ClientOptions> parse_command_line(int argc, const char* const* argv, int* exit_code);

@@ -55,8 +55,8 @@ int check(const meshcast::client::ClientOptions& o) {
   interface.interface = o.interface;
   common::open_sender(io, o.group, interface);
   check_folder("--out", o.out, true);
-  std::string line = "would join " + o.group_text + (o.interface.empty() ? "" : " on " + o.interface) + ", write ." +
-                     geometry::extension(o.format) + " snapshots to " + o.out;
+  std::string line =
+      "would join " + client::join_text(o) + ", write ." + geometry::extension(o.format) + " snapshots to " + o.out;
   if (o.snapshot_every) line += " (also every " + seconds(*o.snapshot_every) + ")";
   if (!o.status_path.empty()) line += ", status to " + o.status_path;
   if (!o.metrics_path.empty()) line += ", metrics to " + o.metrics_path;

@@ -257,10 +257,11 @@ void RebuildThread::warn_if_silent(const SessionView& view) {
   switch (silence_->update(view.last_packet, now)) {
     case SilenceWatch::Change::none: break;
     case SilenceWatch::Change::never_heard:
-      spdlog::warn("no datagram in {} s since joining {}{}: check the group, the interface, that the server sends, "
-                   "and the firewall",
-                   std::chrono::duration_cast<std::chrono::seconds>(now - start_).count(), options_.group_text,
-                   options_.interface.empty() ? "" : " on " + options_.interface);
+      spdlog::warn(
+          "no datagram in {} s since joining {}: check the group, the interface, {}that the server "
+          "sends, and the firewall",
+          std::chrono::duration_cast<std::chrono::seconds>(now - start_).count(), join_text(options_),
+          options_.source.empty() ? "" : "the source, ");
       break;
     case SilenceWatch::Change::went_quiet:
       spdlog::warn("no datagram for {} s: the broadcast stopped, or the network is down; the model so far stays "

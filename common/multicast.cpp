@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <iterator>
 #include <system_error>
 
@@ -88,7 +89,44 @@ void set_ipv4_membership(udp::socket& socket, int option, const asio::ip::addres
   }
 }
 
+// A source-specific join (RFC 3678's protocol-independent form, for IPv4 and IPv6 alike).
+// It names the interface by index: an IPv4 interface given by address is looked up.
+void join_source_group(udp::socket& socket, const asio::ip::address& group, const asio::ip::address& source,
+                       Interface itf, std::error_code& ec) {
+  if (itf.index == 0 && !itf.v4.is_unspecified()) {
+    itf.index = index_of_address(itf.v4);
+    if (itf.index == 0) {
+      ec = std::make_error_code(std::errc::no_such_device);
+      return;
+    }
+  }
+  group_source_req request{};
+  request.gsr_interface = itf.index;
+  const udp::endpoint group_end(group, 0), source_end(source, 0);
+  std::memcpy(&request.gsr_group, group_end.data(), group_end.size());
+  std::memcpy(&request.gsr_source, source_end.data(), source_end.size());
+  const int level = group.is_v6() ? IPPROTO_IPV6 : IPPROTO_IP;
+  if (setsockopt(socket.native_handle(), level, MCAST_JOIN_SOURCE_GROUP, &request, sizeof request) != 0) {
+    ec = std::error_code(errno, std::system_category());
+  }
+}
+
 }  // namespace
+
+std::optional<asio::ip::address> parse_source(std::string_view text, const GroupEndpoint& group, std::string* error) {
+  auto reject = [&](const std::string& why) -> std::optional<asio::ip::address> {
+    if (error != nullptr) *error = why;
+    return std::nullopt;
+  };
+  std::error_code ec;
+  const auto address = asio::ip::make_address(std::string(text), ec);
+  if (ec) return reject("not a source address: " + std::string(text));
+  if (address.is_multicast() || address.is_unspecified())
+    return reject("a source is a sender's unicast address: " + std::string(text));
+  if (address.is_v6() != group.address.is_v6())
+    return reject("source " + std::string(text) + " is not of the group's family (" + group.to_string() + ")");
+  return address;
+}
 
 std::string GroupEndpoint::to_string() const {
   // Appended piecewise: "[" + std::string trips a GCC 12 -Wrestrict false positive.
@@ -146,10 +184,9 @@ asio::ip::udp::socket open_sender(asio::io_context& io, const GroupEndpoint& gro
 
   std::optional<asio::ip::address> source;
   if (!options.source.empty()) {
-    source = asio::ip::make_address(options.source, ec);
-    if (ec) fail(ec, "not a source address: " + options.source);
-    if (source->is_v6() != v6) fail(std::make_error_code(std::errc::address_family_not_supported),
-                                    "source " + options.source + " is not of the group's family");
+    std::string why;
+    source = parse_source(options.source, group, &why);
+    if (!source) fail(std::make_error_code(std::errc::invalid_argument), why);
   }
   // For IPv4 the source address also picks the outgoing interface unless one is named.
   Interface itf =
@@ -194,6 +231,12 @@ asio::ip::udp::socket open_receiver(asio::io_context& io, const GroupEndpoint& g
     socket.set_option(asio::socket_base::receive_buffer_size(options.rcvbuf), ec);
     if (ec) fail(ec, "cannot set the receive buffer size");
   }
+  std::optional<asio::ip::address> source;
+  if (!options.source.empty()) {
+    std::string why;
+    source = parse_source(options.source, group, &why);
+    if (!source) fail(std::make_error_code(std::errc::invalid_argument), why);
+  }
   Interface itf = resolve_interface(options.interface, v6);
   if (v6) {
     // Only this socket's own groups, not every group some socket on the host joined.
@@ -209,14 +252,16 @@ asio::ip::udp::socket open_receiver(asio::io_context& io, const GroupEndpoint& g
     socket.bind(udp::endpoint(group.address, group.port), ec);
   }
   if (ec) fail(ec, "cannot bind to port " + std::to_string(group.port));
-  if (v6) {
+  if (source) {
+    join_source_group(socket, group.address, *source, itf, ec);
+  } else if (v6) {
     socket.set_option(asio::ip::multicast::join_group(group.address.to_v6(), itf.index), ec);
   } else {
     const auto group_v4 = group.address.to_v4();
     set_ipv4_membership(socket, IP_ADD_MEMBERSHIP, &group_v4, itf, ec);
   }
   if (ec) {
-    fail(ec, "cannot join " + group.address.to_string() +
+    fail(ec, "cannot join " + group.address.to_string() + (source ? " from " + options.source : std::string()) +
                  (options.interface.empty() ? std::string() : " on " + options.interface));
   }
   return socket;

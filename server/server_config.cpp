@@ -76,6 +76,7 @@ ChannelConfig make_channel(const std::string& name, const Settings& settings) {
 
   c.sender.interface = get(settings, "interface");
   c.sender.source = get(settings, "source");
+  if (!c.sender.source.empty() && !common::parse_source(c.sender.source, c.group, &error)) throw fail(error);
   if (auto t = get(settings, "ttl"); !t.empty()) {
     if (!parse_number(t, &c.sender.ttl) || c.sender.ttl < 0 || c.sender.ttl > 255)
       throw fail("ttl must be 0..255: " + t);

@@ -218,47 +218,76 @@ TEST_F(SigtermLoopbackTest, SigtermDuringTheBuildLeavesAValidFinalSnapshot) {
   EXPECT_EQ(srv->stop(), 0);
 }
 
-class NoiseLoopbackTest : public LoopbackFixture {};
+class NoiseLoopbackTest : public LoopbackFixture {
+ protected:
+  // Sends noise into the group from `source` (empty: the interface's own address) while the
+  // client runs, 40 s at most: random bytes, truncated frames, and well-framed packets of nonsense.
+  std::size_t send_noise_while_running(Process& cl, const std::string& source) {
+    asio::io_context io;
+    std::string error;
+    const auto group = common::parse_group(group_, &error);
+    EXPECT_TRUE(group) << error;
+    if (!group) return 0;
+    common::SenderOptions options;
+    options.interface = "127.0.0.1";
+    options.source = source;
+    auto socket = common::open_sender(io, *group, options);
+    std::mt19937 rng(11);
+    std::size_t sent = 0;
+    const auto deadline = std::chrono::steady_clock::now() + 40s;
+    while (cl.running() && !cl.wait(0ms) && std::chrono::steady_clock::now() < deadline) {
+      for (int k = 0; k < 20; ++k) {
+        std::vector<std::uint8_t> payload(1 + rng() % 1100);
+        for (auto& b : payload) b = static_cast<std::uint8_t>(rng());
+        std::vector<std::uint8_t> datagram;
+        switch (k % 3) {
+          case 0:
+            datagram = payload;
+            break;
+          case 1:
+            datagram = proto::frame({proto::PacketType::vertices, 0, rng(), 0}, payload);
+            break;
+          case 2:
+            datagram = proto::frame({proto::PacketType::base, 0, 1, 0}, payload);
+            datagram.resize(datagram.size() / 2);
+            break;
+        }
+        std::error_code ec;
+        socket.send(asio::buffer(datagram), 0, ec);
+        if (!ec) ++sent;
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    return sent;
+  }
+};
 
 TEST_F(NoiseLoopbackTest, GarbageInTheGroupIsCountedAndTheClientCompletes) {
   auto srv = server(kData + "/fandisk.off", {"--rate", "1M", "--j", "2"});
   auto cl = client("c", {"--exit-when", "complete", "--timeout", "40s"});
-  // The noise sender: random bytes, truncated frames, and well-framed packets of nonsense.
-  asio::io_context io;
-  std::string error;
-  const auto group = common::parse_group(group_, &error);
-  ASSERT_TRUE(group) << error;
-  common::SenderOptions options;
-  options.interface = "127.0.0.1";
-  auto socket = common::open_sender(io, *group, options);
-  std::mt19937 rng(11);
-  std::size_t sent = 0;
-  const auto deadline = std::chrono::steady_clock::now() + 40s;
-  while (cl->running() && !cl->wait(0ms) && std::chrono::steady_clock::now() < deadline) {
-    for (int k = 0; k < 20; ++k) {
-      std::vector<std::uint8_t> payload(1 + rng() % 1100);
-      for (auto& b : payload) b = static_cast<std::uint8_t>(rng());
-      std::vector<std::uint8_t> datagram;
-      switch (k % 3) {
-        case 0: datagram = payload; break;
-        case 1: datagram = proto::frame({proto::PacketType::vertices, 0, rng(), 0}, payload); break;
-        case 2:
-          datagram = proto::frame({proto::PacketType::base, 0, 1, 0}, payload);
-          datagram.resize(datagram.size() / 2);
-          break;
-      }
-      std::error_code ec;
-      socket.send(asio::buffer(datagram), 0, ec);
-      if (!ec) ++sent;
-    }
-    std::this_thread::sleep_for(20ms);
-  }
+  const auto sent = send_noise_while_running(*cl, "");
   ASSERT_EQ(cl->wait(5s), 0) << log_of(dir_ / "c.log");
   const auto s = read_json(dir_ / "c.json");
   EXPECT_EQ(s["state"], "complete");
   EXPECT_EQ(s["vertices_received"], s["vertices_total"]);
   EXPECT_GT(sent, 0u);
   EXPECT_GT(s["packets_invalid"].get<int>(), 0);
+  EXPECT_EQ(srv->stop(), 0);
+}
+
+// With --source the kernel keeps the noise of another sender (127.0.0.2, also on lo) away
+// from the client: it completes and has seen no invalid datagram at all.
+TEST_F(NoiseLoopbackTest, ASourceSpecificClientNeverSeesAnotherSendersNoise) {
+  auto srv = server(kData + "/fandisk.off", {"--rate", "1M", "--j", "2", "--source", "127.0.0.1"});
+  auto cl = client("c", {"--source", "127.0.0.1", "--exit-when", "complete", "--timeout", "40s"});
+  const auto sent = send_noise_while_running(*cl, "127.0.0.2");
+  ASSERT_EQ(cl->wait(5s), 0) << log_of(dir_ / "c.log");
+  const auto s = read_json(dir_ / "c.json");
+  EXPECT_EQ(s["state"], "complete");
+  EXPECT_EQ(s["vertices_received"], s["vertices_total"]);
+  EXPECT_GT(sent, 0u);
+  EXPECT_EQ(s["packets_invalid"].get<int>(), 0);
+  EXPECT_NE(log_of(dir_ / "c.log").find("from 127.0.0.1 on 127.0.0.1"), std::string::npos);
   EXPECT_EQ(srv->stop(), 0);
 }
 

@@ -47,6 +47,7 @@ TEST(ClientOptionsTest, Defaults) {
   const auto o = parse(with_required({}));
   EXPECT_EQ(o.group_text, "239.255.0.7:5007");
   EXPECT_EQ(o.out, "snapshots");
+  EXPECT_EQ(o.source, "");
   EXPECT_EQ(o.format, meshcast::geometry::MeshFormat::ply);
   EXPECT_FALSE(o.snapshot_every);
   EXPECT_EQ(o.status_every, 1s);
@@ -65,12 +66,16 @@ TEST(ClientOptionsTest, Defaults) {
 }
 
 TEST(ClientOptionsTest, EveryValueIsRead) {
-  const auto o = parse(with_required({"--interface", "127.0.0.1", "--format", "obj", "--snapshot-every", "30s",
-                                      "--status", "s.json", "--metrics", "m.prom", "--status-every", "250ms",
-                                      "--exit-when", "complete", "--timeout", "2m", "--roi", "sphere:1,-2,3.5,0.25",
-                                      "--buffer", "1M", "--early", "in-turn", "--rcvbuf", "32M", "--queue", "99",
-                                      "--max-vertices", "5000", "--keep", "0", "--log-level", "debug", "--check"}));
+  // clang-format off
+  const auto o = parse(with_required({"--interface", "127.0.0.1", "--source", "192.0.2.1", "--format", "obj",
+                                      "--snapshot-every", "30s", "--status", "s.json", "--metrics", "m.prom",
+                                      "--status-every", "250ms", "--exit-when", "complete", "--timeout", "2m",
+                                      "--roi", "sphere:1,-2,3.5,0.25", "--buffer", "1M", "--early", "in-turn",
+                                      "--rcvbuf", "32M", "--queue", "99", "--max-vertices", "5000", "--keep", "0",
+                                      "--log-level", "debug", "--check"}));
+  // clang-format on
   EXPECT_EQ(o.interface, "127.0.0.1");
+  EXPECT_EQ(o.source, "192.0.2.1");
   EXPECT_EQ(o.format, meshcast::geometry::MeshFormat::obj);
   EXPECT_EQ(o.snapshot_every, 30s);
   EXPECT_EQ(o.status_path, "s.json");
@@ -131,6 +136,8 @@ TEST(ClientOptionsTest, BadValuesAreOneLine) {
   EXPECT_EQ(error_of({"meshcast-client", "--out", "o", "--group", "239.1.1.1"}, false),
             "--group: group must be ADDR:PORT: 239.1.1.1");
   EXPECT_EQ(error_of({"meshcast-client", "--out", "o"}, false), "--group is required");
+  EXPECT_EQ(error_of({"--source", "239.255.0.8"}), "--source: a source is a sender's unicast address: 239.255.0.8");
+  EXPECT_EQ(error_of({"--source", "::1"}), "--source: source ::1 is not of the group's family (239.255.0.7:5007)");
 }
 
 TEST(ClientOptionsTest, HelpExitsZero) {

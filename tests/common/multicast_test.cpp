@@ -57,14 +57,59 @@ TEST(MulticastLoopbackTest, ReceiversShareAPortAndKeepToTheirGroup) {
   auto other = parse_group("239.255." + octet + ".202:" + port, nullptr);
   ASSERT_TRUE(group && other);
   asio::io_context io;
-  auto a = open_receiver(io, *group, {"127.0.0.1", 0});
-  auto b = open_receiver(io, *group, {"lo", 1 << 20});
-  auto c = open_receiver(io, *other, {"127.0.0.1", 0});
+  auto a = open_receiver(io, *group, {"127.0.0.1", 0, ""});
+  auto b = open_receiver(io, *group, {"lo", 1 << 20, ""});
+  auto c = open_receiver(io, *other, {"127.0.0.1", 0, ""});
   auto sender = open_sender(io, *group, {"127.0.0.1", 1, true, "", 0});
   sender.send(asio::buffer(std::string("hello")));
   EXPECT_EQ(receive_text(a, 5000), "hello");
   EXPECT_EQ(receive_text(b, 5000), "hello");
   EXPECT_EQ(receive_text(c, 200), std::nullopt);
+}
+
+// A source-specific join hears its sender alone: 127.0.0.2 is on lo as well, so a second sender
+// bound there sends to the same group on the same interface.
+TEST(MulticastLoopbackTest, ASourceSpecificReceiverHearsOnlyThatSource) {
+  using namespace meshcast::common;
+  const std::string port = std::to_string(40000 + (getpid() + 7) % 20000);
+  auto group = parse_group("239.255." + std::to_string(getpid() % 250) + ".203:" + port, nullptr);
+  ASSERT_TRUE(group);
+  asio::io_context io;
+  auto from_one = open_receiver(io, *group, {"127.0.0.1", 0, "127.0.0.1"});
+  auto from_two = open_receiver(io, *group, {"lo", 0, "127.0.0.2"});
+  auto from_any = open_receiver(io, *group, {"127.0.0.1", 0, ""});
+  auto one = open_sender(io, *group, {"127.0.0.1", 1, true, "127.0.0.1", 0});
+  auto two = open_sender(io, *group, {"127.0.0.1", 1, true, "127.0.0.2", 0});
+  one.send(asio::buffer(std::string("one")));
+  two.send(asio::buffer(std::string("two")));
+  EXPECT_EQ(receive_text(from_one, 5000), "one");
+  EXPECT_EQ(receive_text(from_two, 5000), "two");
+  EXPECT_EQ(receive_text(from_any, 5000), "one");
+  EXPECT_EQ(receive_text(from_any, 5000), "two");
+  EXPECT_EQ(receive_text(from_one, 200), std::nullopt);
+  EXPECT_EQ(receive_text(from_two, 200), std::nullopt);
+}
+
+TEST(MulticastTest, ASourceIsAUnicastAddressOfTheGroupsFamily) {
+  using namespace meshcast::common;
+  const auto v4 = parse_group("239.255.0.1:5000", nullptr);
+  const auto v6 = parse_group("[ff15::1]:5000", nullptr);
+  ASSERT_TRUE(v4 && v6);
+  EXPECT_EQ(parse_source("192.0.2.7", *v4, nullptr), asio::ip::make_address("192.0.2.7"));
+  EXPECT_EQ(parse_source("2001:db8::7", *v6, nullptr), asio::ip::make_address("2001:db8::7"));
+  const std::pair<const char*, const char*> rejected[] = {
+      {"host.example", "not a source address: host.example"},
+      {"239.255.0.2", "a source is a sender's unicast address: 239.255.0.2"},
+      {"0.0.0.0", "a source is a sender's unicast address: 0.0.0.0"},
+      {"2001:db8::7", "source 2001:db8::7 is not of the group's family (239.255.0.1:5000)"}};
+  for (const auto& [text, why] : rejected) {
+    std::string error;
+    EXPECT_FALSE(parse_source(text, *v4, &error)) << text;
+    EXPECT_EQ(error, why);
+  }
+  EXPECT_FALSE(parse_source("192.0.2.7", *v6, nullptr));
+  asio::io_context io;
+  EXPECT_THROW(open_receiver(io, *v4, {"127.0.0.1", 0, "ff15::1"}), std::system_error);
 }
 
 TEST(MulticastLoopbackTest, ClearErrorsForBadInterfaces) {
@@ -73,7 +118,7 @@ TEST(MulticastLoopbackTest, ClearErrorsForBadInterfaces) {
   ASSERT_TRUE(group);
   asio::io_context io;
   try {
-    open_receiver(io, *group, {"no-such-if0", 0});
+    open_receiver(io, *group, {"no-such-if0", 0, ""});
     FAIL() << "no error";
   } catch (const std::system_error& e) {
     EXPECT_NE(std::string(e.what()).find("no-such-if0"), std::string::npos) << e.what();

@@ -126,6 +126,9 @@ TEST(ServerConfigTest, BadValuesAreOneLineErrors) {
   EXPECT_NE(with({"--cycles", "two"}).find("cycles must"), std::string::npos);
   EXPECT_NE(with({"--loopback", "maybe"}).find("loopback"), std::string::npos);
   EXPECT_EQ(with({"--loopback", "OFF"}), "");  // on/off, yes/no, true/false in any case
+  EXPECT_EQ(with({"--source", "127.0.0.1"}), "");
+  EXPECT_EQ(with({"--source", "::1"}), "source ::1 is not of the group's family (239.255.0.1:5000)");
+  EXPECT_EQ(with({"--source", "here"}), "not a source address: here");
   EXPECT_NE(with({"--rebuild-tolerance", "-1"}).find("rebuild tolerance"), std::string::npos);
   EXPECT_NE(with({"--rebuild-tolerance", "much"}).find("rebuild tolerance"), std::string::npos);
   EXPECT_NE(with({"--check-rounds", "65"}).find("check rounds"), std::string::npos);

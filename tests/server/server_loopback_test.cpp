@@ -156,7 +156,7 @@ class Receiver {
     std::string error;
     auto g = common::parse_group(group_text, &error);
     if (!g) throw std::runtime_error(error);
-    socket_.emplace(common::open_receiver(io_, *g, {interface, 8 << 20}));
+    socket_.emplace(common::open_receiver(io_, *g, {interface, 8 << 20, ""}));
     const int on = 1;
     setsockopt(socket_->native_handle(), SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
   }
