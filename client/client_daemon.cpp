@@ -2,6 +2,7 @@
 
 #include <sys/socket.h>
 
+#include <cstring>
 #include <functional>
 #include <memory>
 #include <thread>
@@ -36,7 +37,10 @@ void force_receive_buffer(asio::ip::udp::socket& socket, int bytes) {
 int run_client(const ClientOptions& options) {
   asio::io_context io;
   // Signals first: a SIGTERM that arrives while joining must not kill the process unsaved.
-  asio::signal_set signals(io, SIGTERM, SIGINT, SIGUSR1);
+  // SIGHUP (a closed terminal, or a reload, which the client does not have) stops as SIGTERM
+  // does, with the final snapshot, instead of killing the process unsaved.
+  asio::signal_set signals(io, SIGTERM, SIGINT, SIGHUP);
+  signals.add(SIGUSR1);
   Signals flags;
   std::function<void()> do_signal;
   do_signal = [&] {
@@ -45,7 +49,7 @@ int run_client(const ClientOptions& options) {
       if (number == SIGUSR1) {
         flags.snapshot = true;
       } else {
-        spdlog::info("signal {}: writing the final snapshot and stopping", number);
+        spdlog::info("signal {} ({}): writing the final snapshot and stopping", number, strsignal(number));
         flags.stop = true;
       }
       do_signal();

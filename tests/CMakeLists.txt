@@ -47,7 +47,7 @@ endif()
 
 # Deployment (issue 8): cmake --install into a prefix of the build, the installed units,
 # sd_notify, and the docker files (compose config, lint, every command line with --check).
-# The client's final snapshot on SIGTERM is client_tests' SigtermLoopbackTest.
+# The client's final snapshot on SIGTERM and SIGHUP is client_tests' StopSignalLoopbackTest.
 if(NOT MESHCAST_FUZZ)
   set(deploy_check python3 ${CMAKE_CURRENT_SOURCE_DIR}/deploy/deploy_check.py --source ${PROJECT_SOURCE_DIR}
       --bin ${CMAKE_BINARY_DIR}/bin --data ${MESHCAST_TEST_DATA})

@@ -59,8 +59,8 @@ class ChildProcess {
     return exit_code_;
   }
   bool done() { return wait(std::chrono::milliseconds(0)).has_value(); }
-  int stop() {
-    signal(SIGTERM);
+  int stop(int number = SIGTERM) {
+    signal(number);
     return wait(std::chrono::seconds(20)).value_or(-1);
   }
 

@@ -196,9 +196,13 @@ TEST_F(SessionChangeLoopbackTest, RestartWithAnotherModelKeepsTheOldFinalSnapsho
   EXPECT_EQ(now.mesh.n_vertices(), second["mesh_vertices"].get<std::size_t>());
 }
 
-class SigtermLoopbackTest : public LoopbackFixture {};
+// SIGTERM, and SIGHUP (a closed terminal) alike.
+class StopSignalLoopbackTest : public LoopbackFixture, public ::testing::WithParamInterface<int> {};
 
-TEST_F(SigtermLoopbackTest, SigtermDuringTheBuildLeavesAValidFinalSnapshot) {
+INSTANTIATE_TEST_SUITE_P(Signals, StopSignalLoopbackTest, ::testing::Values(SIGTERM, SIGHUP),
+                         [](const auto& info) { return std::string(sigabbrev_np(info.param)); });
+
+TEST_P(StopSignalLoopbackTest, DuringTheBuildItLeavesAValidFinalSnapshot) {
   // Slow enough that the build takes seconds.
   auto srv = server(kData + "/fandisk.off", {"--rate", "150k", "--j", "2"});
   auto cl = client("c", {"--timeout", "60s"});
@@ -207,7 +211,7 @@ TEST_F(SigtermLoopbackTest, SigtermDuringTheBuildLeavesAValidFinalSnapshot) {
       status,
       [](const auto& j) { return j["state"] == "building" && j["vertices_received"].template get<int>() > 500; }, 30s);
   ASSERT_EQ(building["state"], "building") << log_of(dir_ / "c.log");
-  EXPECT_EQ(cl->stop(), 0);
+  EXPECT_EQ(cl->stop(GetParam()), 0);
   const auto last = read_json(status);
   EXPECT_EQ(last["state"], "building");
   auto snapshot = geometry::read_mesh((dir_ / "c" / "fandisk-latest.ply").string());
