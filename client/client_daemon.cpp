@@ -66,7 +66,7 @@ int run_client(const ClientOptions& options) {
   const auto start = RebuildThread::Clock::now();
   auto socket = common::open_receiver(io, options.group, receiver_options);
   force_receive_buffer(socket, options.rcvbuf);
-  WorkQueue queue(options.queue);
+  WorkQueue queue(options.queue, options.queue_bytes);
   SessionOptions session_options;
   session_options.buffer_bytes = options.buffer_bytes;
   session_options.early = options.early;

@@ -58,7 +58,7 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
                "meshcast-client"};
   app.get_formatter()->column_width(36);
   std::string group, format = "ply", snapshot_every, status_every = "1s", exit_when, timeout, roi, buffer = "64M",
-                     rcvbuf = "8M", early = "with-base";
+                     rcvbuf = "8M", early = "with-base", queue_memory = "64M";
   ClientOptions o;
   app.add_option("--group", group, "multicast group, 239.255.0.1:5000 or [ff15::1]:5000")
       ->required()
@@ -102,6 +102,11 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
   app.add_option("--queue", o.queue, "datagrams queued between socket and rebuild thread (default 16384)")
       ->check(common::unlabelled(CLI::Range(std::size_t{1}, std::size_t{1} << 24)))
       ->type_name("N");
+  app.add_option("--queue-memory", queue_memory,
+                 "memory for what is queued between socket and rebuild thread (default 64M); the queue is full at "
+                 "--queue datagrams or at this, whichever comes first")
+      ->check(common::size_validator())
+      ->type_name("SIZE");
   app.add_option("--max-vertices", o.max_vertices,
                  "the largest mesh rebuilt, in vertices, at about 280 bytes each (default 8388608: 2.3 GB); "
                  "a larger model is rebuilt from its first vertices, and the rest are counted (vertices_over_cap)")
@@ -140,6 +145,8 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
   }
   if (!roi.empty()) o.roi = parse_roi(roi);
   o.buffer_bytes = *common::parse_size(buffer);
+  o.queue_bytes = *common::parse_size(queue_memory);
+  if (o.queue_bytes < (1u << 20)) throw UsageError("--queue-memory is at least 1M");
   o.early = parse_early(early);
   const auto rcv = *common::parse_size(rcvbuf);
   if (rcv > (1u << 30)) throw UsageError("--rcvbuf is at most 1G");

@@ -43,6 +43,7 @@ struct ClientOptions {
   EarlyPackets early = EarlyPackets::with_base;  // --early
   int rcvbuf = 8 << 20;
   std::size_t queue = 16384;
+  std::size_t queue_bytes = 64u << 20;  // --queue-memory
   std::size_t max_vertices = Rebuilder::kDefaultMaxVertices;
   std::string log_level = "info";
   std::string verify_key_path;

@@ -4,6 +4,18 @@
 
 namespace meshcast::client {
 
+std::size_t memory_bytes(const Work& work) {
+  std::size_t bytes = sizeof(Work);
+  for (const auto* packets : {&work.event.vertices, &work.event.old_vertices})
+    for (const auto& packet : *packets)
+      bytes += sizeof(packet) + packet.vertices.capacity() * sizeof(proto::StreamVertex);
+  if (const auto& base = work.event.base) {
+    bytes += base->positions.capacity() * sizeof(proto::QuantizedPoint) + base->faces.capacity() * sizeof(proto::Face) +
+             base->feature_edges.capacity() * sizeof(proto::Edge) + base->feature_vertex.capacity() / 8;
+  }
+  return bytes;
+}
+
 void Intake::on_datagram(std::span<const std::uint8_t> datagram) {
   const auto now = std::chrono::steady_clock::now();
   if (queue_.full()) {
@@ -25,7 +37,8 @@ void Intake::on_datagram(std::span<const std::uint8_t> datagram) {
   if (useful) {
     Work work{std::move(event), std::nullopt};
     if (work.event.base || work.event.session_changed) work.announce = *session_.announce();
-    queue_.try_push(std::move(work));  // room was checked; this thread is the only producer
+    const auto bytes = memory_bytes(work);
+    queue_.try_push(std::move(work), bytes);  // room was checked; this thread is the only producer
   }
   update_view(now);
 }

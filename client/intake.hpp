@@ -24,6 +24,9 @@ struct Work {
 };
 using WorkQueue = BoundedQueue<Work>;
 
+// The memory a queued Work holds (its decoded vertices and base mesh), for the queue's byte cap.
+std::size_t memory_bytes(const Work& work);
+
 // What the status needs from the socket thread's session, copied under a lock.
 struct SessionView {
   SessionCounters counters;

@@ -244,9 +244,10 @@ void RebuildThread::warn_if_falling_behind(const StatusReport& r) {
   const std::uint64_t queue = r.queue_drops - warned_queue_drops_, kernel = r.kernel_drops - warned_kernel_drops_;
   const auto now = Clock::now();
   if (queue + kernel == 0 || (warned_at_ && now - *warned_at_ < kDropWarningEvery)) return;
-  spdlog::warn("falling behind: {} datagrams dropped at the full queue (--queue) and {} by the kernel (--rcvbuf) "
-               "in the last {:.1f} s; later cycles bring them again",
-               queue, kernel, std::chrono::duration<double>(now - warned_at_.value_or(start_)).count());
+  spdlog::warn(
+      "falling behind: {} datagrams dropped at the full queue (--queue, --queue-memory) and {} by the "
+      "kernel (--rcvbuf) in the last {:.1f} s; later cycles bring them again",
+      queue, kernel, std::chrono::duration<double>(now - warned_at_.value_or(start_)).count());
   warned_queue_drops_ = r.queue_drops;
   warned_kernel_drops_ = r.kernel_drops;
   warned_at_ = now;

@@ -325,7 +325,8 @@ TEST_F(SlowRebuildLoopbackTest, DropsAtAFullQueueAreCountedAndLogged) {
   EXPECT_GT(last["queue_drops"].get<int>(), at_first["queue_drops"].get<int>());
   // ...and still one line per 10 s.
   EXPECT_LE(count_warnings(), 1 + static_cast<std::size_t>(seconds / 10)) << log_of(dir_ / "c.log");
-  EXPECT_NE(log_of(dir_ / "c.log").find("datagrams dropped at the full queue (--queue)"), std::string::npos);
+  EXPECT_NE(log_of(dir_ / "c.log").find("datagrams dropped at the full queue (--queue, --queue-memory)"),
+            std::string::npos);
   EXPECT_EQ(srv->stop(), 0);
 }
 

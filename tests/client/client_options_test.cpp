@@ -58,6 +58,7 @@ TEST(ClientOptionsTest, Defaults) {
   EXPECT_EQ(o.early, EarlyPackets::with_base);
   EXPECT_EQ(o.rcvbuf, 8 << 20);
   EXPECT_EQ(o.queue, 16384u);
+  EXPECT_EQ(o.queue_bytes, 64u << 20);
   EXPECT_EQ(o.max_vertices, Rebuilder::kDefaultMaxVertices);
   EXPECT_EQ(o.keep, 100u);
   EXPECT_EQ(o.log_level, "info");
@@ -71,8 +72,8 @@ TEST(ClientOptionsTest, EveryValueIsRead) {
                                       "--snapshot-every", "30s", "--status", "s.json", "--metrics", "m.prom",
                                       "--status-every", "250ms", "--exit-when", "complete", "--timeout", "2m",
                                       "--roi", "sphere:1,-2,3.5,0.25", "--buffer", "1M", "--early", "in-turn",
-                                      "--rcvbuf", "32M", "--queue", "99", "--max-vertices", "5000", "--keep", "0",
-                                      "--log-level", "debug", "--check"}));
+                                      "--rcvbuf", "32M", "--queue", "99", "--queue-memory", "8M",
+                                      "--max-vertices", "5000", "--keep", "0", "--log-level", "debug", "--check"}));
   // clang-format on
   EXPECT_EQ(o.interface, "127.0.0.1");
   EXPECT_EQ(o.source, "192.0.2.1");
@@ -91,6 +92,7 @@ TEST(ClientOptionsTest, EveryValueIsRead) {
   EXPECT_EQ(o.early, EarlyPackets::in_turn);
   EXPECT_EQ(o.rcvbuf, 32 << 20);
   EXPECT_EQ(o.queue, 99u);
+  EXPECT_EQ(o.queue_bytes, 8u << 20);
   EXPECT_EQ(o.max_vertices, 5000u);
   EXPECT_EQ(o.keep, 0u);
   EXPECT_EQ(o.log_level, "debug");
@@ -120,6 +122,7 @@ TEST(ClientOptionsTest, BadValuesAreOneLine) {
   EXPECT_EQ(error_of({"--status-every", "0s"}), "--status-every must be above 0");
   EXPECT_EQ(error_of({"--timeout", "0"}), "--timeout must be above 0");
   EXPECT_EQ(error_of({"--rcvbuf", "2G"}), "--rcvbuf is at most 1G");
+  EXPECT_EQ(error_of({"--queue-memory", "64k"}), "--queue-memory is at least 1M");
   EXPECT_EQ(error_of({"--roi", "sphere:1,2,3,4,"}), "--roi: not a number: \"\"");
   EXPECT_EQ(error_of({"--verify-key", "/nonexistent/key.pub"}).rfind("--verify-key: ", 0), 0u);
   const std::vector<std::vector<std::string>> rejected_by_cli11 = {
