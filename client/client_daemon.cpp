@@ -21,15 +21,16 @@ namespace {
 
 // A receive buffer as large as asked: SO_RCVBUF is capped by net.core.rmem_max, which
 // SO_RCVBUFFORCE may exceed when the process has CAP_NET_ADMIN.
-void force_receive_buffer(asio::ip::udp::socket& socket, int bytes) {
-  if (bytes <= 0) return;
+// False if the kernel would not grant it.
+bool force_receive_buffer(asio::ip::udp::socket& socket, int bytes) {
+  if (bytes <= 0) return true;
   asio::socket_base::receive_buffer_size granted;
   std::error_code ec;
   socket.get_option(granted, ec);
-  if (!ec && granted.value() >= bytes) return;  // Linux reports twice what was set
-  if (::setsockopt(socket.native_handle(), SOL_SOCKET, SO_RCVBUFFORCE, &bytes, sizeof bytes) != 0) {
-    spdlog::warn("receive buffer is {} bytes, not {} (raise net.core.rmem_max)", ec ? 0 : granted.value(), bytes);
-  }
+  if (!ec && granted.value() >= bytes) return true;  // Linux reports twice what was set
+  if (::setsockopt(socket.native_handle(), SOL_SOCKET, SO_RCVBUFFORCE, &bytes, sizeof bytes) == 0) return true;
+  spdlog::warn("receive buffer is {} bytes, not {} (raise net.core.rmem_max)", ec ? 0 : granted.value(), bytes);
+  return false;
 }
 
 }  // namespace
@@ -65,7 +66,9 @@ int run_client(const ClientOptions& options) {
   // counts from here, not from when the threads are ready to read them.
   const auto start = RebuildThread::Clock::now();
   auto socket = common::open_receiver(io, options.group, receiver_options);
-  force_receive_buffer(socket, options.rcvbuf);
+  // A buffer the kernel refused is said once, not again at every rejoin (the socket then has
+  // what SO_RCVBUF could get, as the first one has).
+  bool buffer_granted = force_receive_buffer(socket, options.rcvbuf);
   WorkQueue queue(options.queue, options.queue_bytes);
   SessionOptions session_options;
   session_options.buffer_bytes = options.buffer_bytes;
@@ -76,7 +79,13 @@ int run_client(const ClientOptions& options) {
                  options.verify_key_path, common::fingerprint(*options.verify_key));
   }
   Intake intake(session_options, queue);
-  Receiver receiver(std::move(socket), [&intake](std::span<const std::uint8_t> d) { intake.on_datagram(d); });
+  auto reopen = [&] {
+    auto fresh = common::open_receiver(io, options.group, receiver_options);
+    if (buffer_granted) buffer_granted = force_receive_buffer(fresh, options.rcvbuf);
+    return fresh;
+  };
+  Receiver receiver(
+      std::move(socket), [&intake](std::span<const std::uint8_t> d) { intake.on_datagram(d); }, reopen);
   receiver.start();
   spdlog::info("joined {}; receive buffer {} bytes", join_text(options), receiver.receive_buffer());
   common::notify_ready();

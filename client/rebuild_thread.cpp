@@ -17,8 +17,8 @@ double unix_now() {
 
 }  // namespace
 
-RebuildThread::RebuildThread(const ClientOptions& options, WorkQueue& queue, const Intake& intake,
-                             const Receiver& receiver, Signals& signals)
+RebuildThread::RebuildThread(const ClientOptions& options, WorkQueue& queue, const Intake& intake, Receiver& receiver,
+                             Signals& signals)
     : options_(options),
       queue_(queue),
       intake_(intake),
@@ -204,6 +204,7 @@ StatusReport RebuildThread::report(const SessionView& view) const {
   r.packets_forged = k.packets_forged;
   r.queue_drops = view.queue_drops;
   r.kernel_drops = receiver_.kernel_drops();
+  r.rejoins = receiver_.reopens();
   r.snapshots_written = snapshots_.written();
   r.last_snapshot = last_snapshot_;
   r.seconds_to_first_packet = since_start(view.first_packet);
@@ -223,6 +224,7 @@ void RebuildThread::write_status() {
   const auto r = report(view);
   warn_if_falling_behind(r);
   warn_if_silent(view);
+  rejoin_if_silent(view);
   if (status_.enabled()) {
     std::string error;
     if (status_.write(r, &error))
@@ -274,6 +276,21 @@ void RebuildThread::warn_if_silent(const SessionView& view) {
                    std::chrono::duration<double>(silence_->last_silence()).count());
       break;
   }
+}
+
+// An interface deleted and made again (a VPN's tun, a USB adapter) takes the socket's
+// membership with it, and nothing joins it back: while the broadcast is quiet, the group is
+// joined anew on a fresh socket every kSilenceWarning. Where nothing was wrong it costs a
+// membership report.
+void RebuildThread::rejoin_if_silent(const SessionView& view) {
+  const unsigned nth = silence_->rejoin_due(view.last_packet, Clock::now());
+  if (nth == 0) return;
+  if (nth == 1)
+    spdlog::info(
+        "joining {} anew on a fresh socket, and every {} s while nothing comes (an interface that was "
+        "made again has lost the membership)",
+        join_text(options_), std::chrono::duration_cast<std::chrono::seconds>(kSilenceWarning).count());
+  receiver_.reopen();
 }
 
 }  // namespace meshcast::client

@@ -36,7 +36,7 @@ class RebuildThread {
  public:
   using Clock = std::chrono::steady_clock;
 
-  RebuildThread(const ClientOptions& options, WorkQueue& queue, const Intake& intake, const Receiver& receiver,
+  RebuildThread(const ClientOptions& options, WorkQueue& queue, const Intake& intake, Receiver& receiver,
                 Signals& signals);
 
   // Runs until stopped, done or timed out, then writes the final snapshot and status.
@@ -57,6 +57,7 @@ class RebuildThread {
   void write_status();
   void warn_if_falling_behind(const StatusReport& r);
   void warn_if_silent(const SessionView& view);
+  void rejoin_if_silent(const SessionView& view);
 
   static constexpr std::size_t kSlice = 16;  // vertex packets per piece
   static constexpr auto kDropWarningEvery = std::chrono::seconds(10);
@@ -67,7 +68,7 @@ class RebuildThread {
   WorkQueue& queue_;
   std::deque<Work> pieces_;
   const Intake& intake_;
-  const Receiver& receiver_;
+  Receiver& receiver_;
   Signals& signals_;
   Rebuilder rebuilder_;
   SnapshotWriter snapshots_;

@@ -2,19 +2,43 @@
 
 #include <cerrno>
 #include <cstring>
+#include <system_error>
 
+#include <asio/post.hpp>
 #include <spdlog/spdlog.h>
 
 namespace meshcast::client {
 
-Receiver::Receiver(asio::ip::udp::socket socket, DatagramSink sink)
-    : socket_(std::move(socket)), sink_(std::move(sink)), buffers_(kBatch * kMaxDatagram) {
+Receiver::Receiver(asio::ip::udp::socket socket, DatagramSink sink, SocketFactory reopen)
+    : socket_(std::move(socket)), sink_(std::move(sink)), reopen_(std::move(reopen)), buffers_(kBatch * kMaxDatagram) {
+  count_kernel_drops();
+}
+
+void Receiver::count_kernel_drops() {
   socket_.non_blocking(true);
   int one = 1;
   // The kernel then tells, with every datagram, how many it has dropped on this socket.
   if (::setsockopt(socket_.native_handle(), SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) != 0) {
     spdlog::debug("SO_RXQ_OVFL unavailable: {}", std::strerror(errno));
   }
+}
+
+void Receiver::reopen() {
+  if (!reopen_) return;
+  asio::post(socket_.get_executor(), [this] {
+    if (stopped_) return;
+    try {
+      auto fresh = reopen_();
+      socket_ = std::move(fresh);  // closes the old one: its pending wait ends, aborted
+      earlier_sockets_drops_ += socket_drops_;
+      socket_drops_ = 0;
+      count_kernel_drops();
+      reopens_.fetch_add(1, std::memory_order_relaxed);
+      do_receive();
+    } catch (const std::system_error& e) {
+      spdlog::warn("cannot open and join the socket anew: {}; the old one stays", e.what());
+    }
+  });
 }
 
 void Receiver::stop() {
@@ -66,9 +90,8 @@ std::size_t Receiver::read_batch() {
     msghdr& header = messages_[i].msg_hdr;
     for (cmsghdr* c = CMSG_FIRSTHDR(&header); c != nullptr; c = CMSG_NXTHDR(&header, c)) {
       if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
-        std::uint32_t dropped = 0;
-        std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
-        kernel_drops_.store(dropped, std::memory_order_relaxed);  // cumulative for the socket
+        std::memcpy(&socket_drops_, CMSG_DATA(c), sizeof socket_drops_);  // cumulative for the socket
+        kernel_drops_.store(earlier_sockets_drops_ + socket_drops_, std::memory_order_relaxed);
       }
     }
     const std::uint8_t* data = buffers_.data() + static_cast<std::size_t>(i) * kMaxDatagram;

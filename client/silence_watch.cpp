@@ -15,4 +15,13 @@ SilenceWatch::Change SilenceWatch::update(std::optional<Clock::time_point> last,
   return last ? Change::went_quiet : Change::never_heard;
 }
 
+unsigned SilenceWatch::rejoin_due(std::optional<Clock::time_point> last, Clock::time_point now) {
+  const Clock::time_point heard = last ? *last : joined_;
+  if (rejoined_at_ && heard > *rejoined_at_) rejoins_ = 0;  // a datagram since the last rejoin
+  const Clock::time_point quiet_from = rejoins_ > 0 ? *rejoined_at_ : heard;
+  if (now - quiet_from < after_) return 0;
+  rejoined_at_ = now;
+  return ++rejoins_;
+}
+
 }  // namespace meshcast::client

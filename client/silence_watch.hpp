@@ -1,6 +1,7 @@
 // Notices a broadcast gone quiet: no datagram for `after` since joining (a wrong group or
 // interface, a firewall) or since the last one (the server stopped, the network broke),
-// and the first datagram after such a silence. Pure: the shell logs what it returns.
+// and the first datagram after such a silence; and when to join anew while it lasts. Pure:
+// the shell logs and rejoins as it says.
 #pragma once
 
 #include <chrono>
@@ -20,10 +21,15 @@ class SilenceWatch {
   Change update(std::optional<Clock::time_point> last, Clock::time_point now);
   // The silence that heard_again ended: from the datagram before it (or joining) to the one after.
   Clock::duration last_silence() const { return last_silence_; }
+  // While a silence lasts, whether to join the group anew: 1 once it has lasted `after`,
+  // then 2, 3, ... every `after` more; 0 when not due. A datagram starts the count again.
+  unsigned rejoin_due(std::optional<Clock::time_point> last, Clock::time_point now);
 
  private:
   Clock::time_point joined_;
   Clock::duration after_;
+  std::optional<Clock::time_point> rejoined_at_;
+  unsigned rejoins_ = 0;                          // in the current silence
   std::optional<Clock::time_point> quiet_since_;  // set while a silence is reported
   Clock::duration last_silence_{};
 };

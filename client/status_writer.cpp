@@ -57,6 +57,7 @@ nlohmann::json to_json(const StatusReport& r) {
   j["packets_forged"] = r.packets_forged;
   j["queue_drops"] = r.queue_drops;
   j["kernel_drops"] = r.kernel_drops;
+  j["rejoins"] = r.rejoins;
   j["snapshots_written"] = r.snapshots_written;
   j["last_snapshot"] = r.last_snapshot;
   j["memory_bytes"] = r.memory_bytes;
@@ -101,6 +102,7 @@ std::string to_prometheus(const StatusReport& r) {
   counter("packets_forged_total", "Datagrams whose signature failed verification.", r.packets_forged);
   counter("queue_drops_total", "Datagrams dropped between socket and rebuild thread.", r.queue_drops);
   counter("kernel_drops_total", "Datagrams the kernel dropped (socket buffer full).", r.kernel_drops);
+  counter("rejoins_total", "Fresh sockets that joined the group while the broadcast was quiet.", r.rejoins);
   counter("snapshots_written_total", "Snapshot files written.", r.snapshots_written);
   gauge("memory_bytes", "Rebuild engine memory estimate.", static_cast<double>(r.memory_bytes));
   if (const auto s = r.seconds_to_first_packet) gauge("seconds_to_first_packet", "Start to first datagram.", *s);

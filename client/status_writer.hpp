@@ -34,6 +34,7 @@ struct StatusReport {
   std::uint64_t packets_forged = 0;          // --verify-key: dropped, the signature fails
   std::uint64_t queue_drops = 0;             // socket thread -> rebuild thread
   std::uint64_t kernel_drops = 0;            // SO_RXQ_OVFL: the socket buffer overflowed
+  std::uint64_t rejoins = 0;                 // fresh sockets joined while the broadcast was quiet
   std::uint64_t snapshots_written = 0;
   std::string last_snapshot;
   std::uint64_t memory_bytes = 0;            // engine estimate

@@ -158,7 +158,11 @@ Channel::Channel(asio::io_context& io, ChannelConfig config, Broadcast broadcast
   settings.drop = config_.drop;
   settings.seed = config_.seed;
   settings.cycles = config_.cycles;
-  sender_ = Sender::create(io, std::move(socket), broadcast_.carousel, settings, std::move(on_finished));
+  auto reopen = [&io, group = config_.group, options = config_.sender] {
+    return common::open_sender(io, group, options);
+  };
+  sender_ =
+      Sender::create(io, std::move(socket), broadcast_.carousel, settings, std::move(on_finished), std::move(reopen));
 }
 
 Channel::~Channel() { sender_->stop(); }

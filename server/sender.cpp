@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <system_error>
 
 #include <asio/post.hpp>
+#include <spdlog/spdlog.h>
 
 namespace meshcast::server {
 namespace {
@@ -19,18 +21,20 @@ std::size_t largest_datagram(const Carousel& carousel) {
 
 std::shared_ptr<Sender> Sender::create(asio::io_context& io, asio::ip::udp::socket socket,
                                        std::shared_ptr<const Carousel> carousel, const SenderSettings& settings,
-                                       std::function<void()> on_finished) {
+                                       std::function<void()> on_finished, SocketFactory reopen) {
   return std::shared_ptr<Sender>(
-      new Sender(io, std::move(socket), std::move(carousel), settings, std::move(on_finished)));
+      new Sender(io, std::move(socket), std::move(carousel), settings, std::move(on_finished), std::move(reopen)));
 }
 
 Sender::Sender(asio::io_context& io, asio::ip::udp::socket socket, std::shared_ptr<const Carousel> carousel,
-               const SenderSettings& settings, std::function<void()> on_finished)
+               const SenderSettings& settings, std::function<void()> on_finished, SocketFactory reopen)
     : socket_(std::move(socket)),
       timer_(io),
       carousel_(std::move(carousel)),
       settings_(settings),
       on_finished_(std::move(on_finished)),
+      reopen_(std::move(reopen)),
+      reopened_at_(std::chrono::steady_clock::now()),
       pacer_(settings.rate_bps,
              settings.burst_bytes != 0
                  ? settings.burst_bytes
@@ -117,6 +121,7 @@ void Sender::flush(std::size_t count) {
       ++stats_.send_errors;
       send_failure_.failed(std::strerror(errno));
       ++done;
+      reopen_if_due();
       continue;
     }
     send_failure_.succeeded();
@@ -125,6 +130,22 @@ void Sender::flush(std::size_t count) {
       stats_.bytes += iovecs_[done + static_cast<std::size_t>(i)].iov_len;
     }
     done += static_cast<std::size_t>(n);
+  }
+}
+
+// While sends fail, a fresh socket once a second: it finds the interface by its name or
+// address again. One that cannot be opened yet (the interface is still missing) waits for
+// the next second; the failures and the recovery are logged by send_failure_.
+void Sender::reopen_if_due() {
+  const auto now = std::chrono::steady_clock::now();
+  if (!reopen_ || now - reopened_at_ < kReopenEvery) return;
+  reopened_at_ = now;
+  try {
+    socket_ = reopen_();
+    ++stats_.reopens;
+    spdlog::debug("[{}] socket opened anew", settings_.name);
+  } catch (const std::system_error& e) {
+    spdlog::debug("[{}] cannot open the socket anew: {}", settings_.name, e.what());
   }
 }
 

@@ -36,13 +36,19 @@ struct SenderSettings {
   std::uint64_t cycles = 0;       // stop after this many complete cycles; 0: never
 };
 
+// Opens the channel's socket anew (throws std::system_error).
+using SocketFactory = std::function<asio::ip::udp::socket()>;
+
 class Sender : public std::enable_shared_from_this<Sender> {
  public:
   // Call start() to begin; the shared_ptr keeps the sender alive while a timer is pending.
   // `on_finished` runs on the io thread once settings.cycles cycles have gone out.
+  // `reopen`, if given, replaces the socket while sends fail, at most once per kReopenEvery:
+  // a socket keeps the index of the interface it was opened on, so once that interface is
+  // deleted and made again (a VPN's tun, a USB adapter) it fails for good (ENODEV).
   static std::shared_ptr<Sender> create(asio::io_context& io, asio::ip::udp::socket socket,
                                         std::shared_ptr<const Carousel> carousel, const SenderSettings& settings,
-                                        std::function<void()> on_finished = {});
+                                        std::function<void()> on_finished = {}, SocketFactory reopen = {});
   void start();  // a no-op once finished
   void stop();
   bool finished() const { return settings_.cycles != 0 && stats_.cycles >= settings_.cycles; }
@@ -52,18 +58,22 @@ class Sender : public std::enable_shared_from_this<Sender> {
 
  private:
   Sender(asio::io_context& io, asio::ip::udp::socket socket, std::shared_ptr<const Carousel> carousel,
-         const SenderSettings& settings, std::function<void()> on_finished);
+         const SenderSettings& settings, std::function<void()> on_finished, SocketFactory reopen);
   void do_send();
   void flush(std::size_t count);
   void advance();
+  void reopen_if_due();
 
   static constexpr std::size_t kBatch = 32;  // datagrams per sendmmsg
+  static constexpr std::chrono::seconds kReopenEvery{1};
 
   asio::ip::udp::socket socket_;
   asio::steady_timer timer_;
   std::shared_ptr<const Carousel> carousel_;
   SenderSettings settings_;
   std::function<void()> on_finished_;
+  SocketFactory reopen_;
+  std::chrono::steady_clock::time_point reopened_at_{};
   Pacer pacer_;
   std::mt19937_64 rng_;
   std::bernoulli_distribution drop_;

@@ -12,6 +12,7 @@ struct SenderStats {
   std::uint64_t dropped = 0;      // by --drop
   std::uint64_t send_errors = 0;  // refused by the socket (counted, then skipped)
   std::uint64_t cycles = 0;       // complete cycles
+  std::uint64_t reopens = 0;      // sockets opened anew while sends failed
 };
 
 }  // namespace meshcast::server

@@ -28,6 +28,8 @@ std::string to_prometheus(const std::vector<ChannelMetrics>& channels, double up
               [](const ChannelMetrics& c) { return c.sent.dropped; });
   per_channel("send_errors_total", "counter", "Datagrams the network refused (skipped).",
               [](const ChannelMetrics& c) { return c.sent.send_errors; });
+  per_channel("socket_reopens_total", "counter", "Sockets opened anew while sends failed (a re-created interface).",
+              [](const ChannelMetrics& c) { return c.sent.reopens; });
   out.metric("updated_timestamp_seconds", "gauge", "When this file was written.", updated_at);
   return out.str();
 }

@@ -43,6 +43,11 @@ if(NOT MESHCAST_FUZZ)
   add_test(NAME netns_link_flap COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns/link-flap --out ${CMAKE_BINARY_DIR}/link-flap)
   set_tests_properties(netns_link_flap PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS netns
                        ENVIRONMENT "MESHCAST_BIN_DIR=${CMAKE_BINARY_DIR}/bin;MESHCAST_TEST_DATA=${MESHCAST_TEST_DATA}")
+  # An interface deleted and made again: the server opens its socket anew, the client joins anew, and completes.
+  add_test(NAME netns_interface_remade
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns/interface-remade --out ${CMAKE_BINARY_DIR}/interface-remade)
+  set_tests_properties(netns_interface_remade PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 LABELS netns
+                       ENVIRONMENT "MESHCAST_BIN_DIR=${CMAKE_BINARY_DIR}/bin;MESHCAST_TEST_DATA=${MESHCAST_TEST_DATA}")
 endif()
 
 # Deployment (issue 8): cmake --install into a prefix of the build, the installed units,

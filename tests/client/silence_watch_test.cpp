@@ -1,4 +1,4 @@
-// SilenceWatch: a broadcast gone quiet is reported once, and its end once.
+// SilenceWatch: a broadcast gone quiet is reported once, and its end once; a rejoin is due every interval of it.
 #include "client/silence_watch.hpp"
 
 #include <gtest/gtest.h>
@@ -31,6 +31,23 @@ TEST(SilenceWatch, ABroadcastThatStopsIsReportedOnceItHasBeenQuietForTheInterval
   EXPECT_EQ(watch.last_silence(), 100s);
   // Quiet again: a second report.
   EXPECT_EQ(watch.update(t0 + 110s, t0 + 140s), Change::went_quiet);
+}
+
+// Joining anew: once the silence has lasted the interval, then every interval more; a
+// datagram starts the count again.
+TEST(SilenceWatch, ARejoinIsDueEveryIntervalOfSilence) {
+  const auto t0 = SilenceWatch::Clock::now();
+  SilenceWatch watch(t0, 30s);
+  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 29s), 0u);
+  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 30s), 1u);
+  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 31s), 0u);
+  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 59s), 0u);
+  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 60s), 2u);
+  // Datagrams came after the second rejoin, then stopped at 70 s.
+  EXPECT_EQ(watch.rejoin_due(t0 + 61s, t0 + 62s), 0u);
+  EXPECT_EQ(watch.rejoin_due(t0 + 70s, t0 + 99s), 0u);
+  EXPECT_EQ(watch.rejoin_due(t0 + 70s, t0 + 100s), 1u);
+  EXPECT_EQ(watch.rejoin_due(t0 + 70s, t0 + 130s), 2u);
 }
 
 }  // namespace

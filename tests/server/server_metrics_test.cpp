@@ -20,6 +20,7 @@ TEST(ServerMetrics, OneFamilyPerQuantityAndOneSamplePerChannel) {
   east.sent.datagrams = 10;
   east.sent.cycles = 3;
   east.sent.send_errors = 1;
+  east.sent.reopens = 2;
   ChannelMetrics west{"west", "bunny", "0000000000000001", "[ff15::2]:5001", 1'000'000, 99, 2.0, {}};
   west.sent.dropped = 4;
   const auto text = to_prometheus({east, west}, 1700000000.5);
@@ -28,14 +29,15 @@ TEST(ServerMetrics, OneFamilyPerQuantityAndOneSamplePerChannel) {
                       "group=\"239.255.1.1:5000\"} 1\n"),
             std::string::npos)
       << text;
-  for (const char* line : {"meshcast_server_datagrams_total{channel=\"east\"} 10\n",
-                           "meshcast_server_cycles_total{channel=\"east\"} 3\n",
-                           "meshcast_server_send_errors_total{channel=\"east\"} 1\n",
-                           "meshcast_server_dropped_total{channel=\"west\"} 4\n",
-                           "meshcast_server_wire_bytes_total{channel=\"west\"} 99\n",
-                           "meshcast_server_rate_bits_per_second{channel=\"east\"} 7000000\n",
-                           "meshcast_server_cycle_seconds{channel=\"west\"} 2\n",
-                           "meshcast_server_updated_timestamp_seconds 1700000000.5\n"})
+  for (const char* line :
+       {"meshcast_server_datagrams_total{channel=\"east\"} 10\n", "meshcast_server_cycles_total{channel=\"east\"} 3\n",
+        "meshcast_server_send_errors_total{channel=\"east\"} 1\n",
+        "meshcast_server_socket_reopens_total{channel=\"east\"} 2\n",
+        "meshcast_server_dropped_total{channel=\"west\"} 4\n",
+        "meshcast_server_wire_bytes_total{channel=\"west\"} 99\n",
+        "meshcast_server_rate_bits_per_second{channel=\"east\"} 7000000\n",
+        "meshcast_server_cycle_seconds{channel=\"west\"} 2\n",
+        "meshcast_server_updated_timestamp_seconds 1700000000.5\n"})
     EXPECT_NE(text.find(line), std::string::npos) << line << text;
   // A family's samples follow its TYPE line, before the next family.
   const auto type = text.find("# TYPE meshcast_server_cycles_total");
