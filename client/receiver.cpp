@@ -10,7 +10,11 @@
 namespace meshcast::client {
 
 Receiver::Receiver(asio::ip::udp::socket socket, DatagramSink sink, SocketFactory reopen)
-    : socket_(std::move(socket)), sink_(std::move(sink)), reopen_(std::move(reopen)), buffers_(kBatch * kMaxDatagram) {
+    : socket_(std::move(socket)),
+      executor_(socket_.get_executor()),
+      sink_(std::move(sink)),
+      reopen_(std::move(reopen)),
+      buffers_(kBatch * kMaxDatagram) {
   count_kernel_drops();
 }
 
@@ -25,7 +29,7 @@ void Receiver::count_kernel_drops() {
 
 void Receiver::reopen() {
   if (!reopen_) return;
-  asio::post(socket_.get_executor(), [this] {
+  asio::post(executor_, [this] {
     if (stopped_) return;
     try {
       auto fresh = reopen_();

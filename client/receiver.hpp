@@ -51,6 +51,8 @@ class Receiver {
   static constexpr std::size_t kMaxDatagram = 65536;
 
   asio::ip::udp::socket socket_;
+  // The socket's, kept apart: reopen() posts from another thread while socket_ may be replaced.
+  const asio::any_io_executor executor_;
   DatagramSink sink_;
   SocketFactory reopen_;
   std::vector<std::uint8_t> buffers_;  // kBatch × kMaxDatagram
