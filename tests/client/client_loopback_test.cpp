@@ -264,35 +264,37 @@ class NoiseLoopbackTest : public LoopbackFixture {
     }
     return sent;
   }
+
+  // A server, and a client that completes while noise comes from `noise_source`: its status.
+  // `source` goes to both daemons (--source), to make the client's join source-specific.
+  nlohmann::json complete_under_noise(const std::vector<std::string>& source, const std::string& noise_source) {
+    std::vector<std::string> server_args = {"--rate", "1M", "--j", "2"};
+    std::vector<std::string> client_args = {"--exit-when", "complete", "--timeout", "40s"};
+    server_args.insert(server_args.end(), source.begin(), source.end());
+    client_args.insert(client_args.end(), source.begin(), source.end());
+    auto srv = server(kData + "/fandisk.off", server_args);
+    auto cl = client("c", client_args);
+    EXPECT_GT(send_noise_while_running(*cl, noise_source), 0u);
+    EXPECT_EQ(cl->wait(5s), 0) << log_of(dir_ / "c.log");
+    const auto s = read_json(dir_ / "c.json");
+    EXPECT_EQ(s["state"], "complete");
+    EXPECT_EQ(s["vertices_received"], s["vertices_total"]);
+    EXPECT_EQ(srv->stop(), 0);
+    return s;
+  }
 };
 
 TEST_F(NoiseLoopbackTest, GarbageInTheGroupIsCountedAndTheClientCompletes) {
-  auto srv = server(kData + "/fandisk.off", {"--rate", "1M", "--j", "2"});
-  auto cl = client("c", {"--exit-when", "complete", "--timeout", "40s"});
-  const auto sent = send_noise_while_running(*cl, "");
-  ASSERT_EQ(cl->wait(5s), 0) << log_of(dir_ / "c.log");
-  const auto s = read_json(dir_ / "c.json");
-  EXPECT_EQ(s["state"], "complete");
-  EXPECT_EQ(s["vertices_received"], s["vertices_total"]);
-  EXPECT_GT(sent, 0u);
+  const auto s = complete_under_noise({}, "");
   EXPECT_GT(s["packets_invalid"].get<int>(), 0);
-  EXPECT_EQ(srv->stop(), 0);
 }
 
 // With --source the kernel keeps the noise of another sender (127.0.0.2, also on lo) away
 // from the client: it completes and has seen no invalid datagram at all.
 TEST_F(NoiseLoopbackTest, ASourceSpecificClientNeverSeesAnotherSendersNoise) {
-  auto srv = server(kData + "/fandisk.off", {"--rate", "1M", "--j", "2", "--source", "127.0.0.1"});
-  auto cl = client("c", {"--source", "127.0.0.1", "--exit-when", "complete", "--timeout", "40s"});
-  const auto sent = send_noise_while_running(*cl, "127.0.0.2");
-  ASSERT_EQ(cl->wait(5s), 0) << log_of(dir_ / "c.log");
-  const auto s = read_json(dir_ / "c.json");
-  EXPECT_EQ(s["state"], "complete");
-  EXPECT_EQ(s["vertices_received"], s["vertices_total"]);
-  EXPECT_GT(sent, 0u);
+  const auto s = complete_under_noise({"--source", "127.0.0.1"}, "127.0.0.2");
   EXPECT_EQ(s["packets_invalid"].get<int>(), 0);
   EXPECT_NE(log_of(dir_ / "c.log").find("from 127.0.0.1 on 127.0.0.1"), std::string::npos);
-  EXPECT_EQ(srv->stop(), 0);
 }
 
 class SlowRebuildLoopbackTest : public LoopbackFixture {};
