@@ -111,6 +111,16 @@ void join_source_group(udp::socket& socket, const asio::ip::address& group, cons
   }
 }
 
+// A sender's or receiver's --source, checked: nullopt if empty; throws std::system_error
+// with parse_source's reason.
+std::optional<asio::ip::address> source_of(const std::string& text, const GroupEndpoint& group) {
+  if (text.empty()) return std::nullopt;
+  std::string why;
+  auto source = parse_source(text, group, &why);
+  if (!source) fail(std::make_error_code(std::errc::invalid_argument), why);
+  return source;
+}
+
 }  // namespace
 
 std::optional<asio::ip::address> parse_source(std::string_view text, const GroupEndpoint& group, std::string* error) {
@@ -182,12 +192,7 @@ asio::ip::udp::socket open_sender(asio::io_context& io, const GroupEndpoint& gro
   socket.open(destination.protocol(), ec);
   if (ec) fail(ec, "cannot open a UDP socket for " + group.to_string());
 
-  std::optional<asio::ip::address> source;
-  if (!options.source.empty()) {
-    std::string why;
-    source = parse_source(options.source, group, &why);
-    if (!source) fail(std::make_error_code(std::errc::invalid_argument), why);
-  }
+  const auto source = source_of(options.source, group);
   // For IPv4 the source address also picks the outgoing interface unless one is named.
   Interface itf =
       resolve_interface(options.interface.empty() && source && !v6 ? options.source : options.interface, v6);
@@ -231,12 +236,7 @@ asio::ip::udp::socket open_receiver(asio::io_context& io, const GroupEndpoint& g
     socket.set_option(asio::socket_base::receive_buffer_size(options.rcvbuf), ec);
     if (ec) fail(ec, "cannot set the receive buffer size");
   }
-  std::optional<asio::ip::address> source;
-  if (!options.source.empty()) {
-    std::string why;
-    source = parse_source(options.source, group, &why);
-    if (!source) fail(std::make_error_code(std::errc::invalid_argument), why);
-  }
+  const auto source = source_of(options.source, group);
   Interface itf = resolve_interface(options.interface, v6);
   if (v6) {
     // Only this socket's own groups, not every group some socket on the host joined.
