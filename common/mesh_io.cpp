@@ -22,24 +22,30 @@ namespace meshcast::geometry {
 
 namespace {
 
-// OpenMesh reports what it refuses only on its error stream omerr(), which writes to std::cerr.
+// OpenMesh reports what it refuses only on its error stream omerr(), which writes to std::cerr,
+// and announces each file it writes on its log stream omlog() ("[OBJWriter] : write file").
 // While the mesh is built or written, std::cerr's buffer is swapped for a string so the
-// complaints stay out of the log (the caller reports one clear line instead). (omerr's own
-// connect/disconnect leaks a target per call.)
-class OmerrCapture {
+// complaints stay out of the log (the caller reports one clear line instead), and omlog is
+// switched off. (omerr's own connect/disconnect leaks a target per call.)
+class OpenMeshQuiet {
  public:
-  OmerrCapture() {
+  OpenMeshQuiet() : log_was_enabled_(omlog().is_enabled()) {
     omerr().flush();
+    omlog().flush();
+    omlog().disable();
     previous_ = std::cerr.rdbuf(captured_.rdbuf());
   }
-  ~OmerrCapture() {
+  ~OpenMeshQuiet() {
     omerr().flush();
+    omlog().flush();
+    if (log_was_enabled_) omlog().enable();
     std::cerr.rdbuf(previous_);
   }
-  OmerrCapture(const OmerrCapture&) = delete;
-  OmerrCapture& operator=(const OmerrCapture&) = delete;
+  OpenMeshQuiet(const OpenMeshQuiet&) = delete;
+  OpenMeshQuiet& operator=(const OpenMeshQuiet&) = delete;
 
  private:
+  bool log_was_enabled_;
   std::ostringstream captured_;
   std::streambuf* previous_ = nullptr;
 };
@@ -134,7 +140,7 @@ std::string build(PolygonSoup& soup, MeshLoad* load) {
   }
   std::size_t non_manifold = 0, last_refused = SIZE_MAX;
   {
-    OmerrCapture capture;  // add_face complains on omerr of each face it refuses
+    OpenMeshQuiet quiet;  // add_face complains on omerr of each face it refuses
     for (std::size_t k = 0; k < triangles.size(); ++k) {
       const auto& t = triangles[k];
       if (load->mesh.add_face(handles[t[0]], handles[t[1]], handles[t[2]]).is_valid()) continue;
@@ -225,7 +231,7 @@ bool write_mesh(const Mesh& mesh, const std::string& path, MeshFormat format, st
   }
   bool ok = false;
   {
-    OmerrCapture capture;
+    OpenMeshQuiet quiet;
     // Ascii precision 10: dequantized 24-bit positions keep their value.
     ok = OpenMesh::IO::write_mesh(compact ? *compact : mesh, out, std::string(".") + extension(format), options, 10);
   }

@@ -189,4 +189,22 @@ TEST_F(MeshIo, EveryFormatRoundTrips) {
   EXPECT_FALSE(error.empty());
 }
 
+// OpenMesh's writers announce each file on its log stream ("[OBJWriter] : write file"), which
+// would put a bare line on a daemon's stderr at every snapshot.
+TEST_F(MeshIo, WritingPrintsNothing) {
+  const auto model = meshcast::geometry::read_mesh(std::string(MESHCAST_TEST_DATA) + "/fandisk.off");
+  ASSERT_TRUE(model.ok()) << model.error;
+  for (auto format : {MeshFormat::ply, MeshFormat::obj, MeshFormat::off, MeshFormat::stl}) {
+    const auto path = (dir_ / (std::string("quiet.") + meshcast::geometry::extension(format))).string();
+    std::string error;
+    ::testing::internal::CaptureStderr();
+    ::testing::internal::CaptureStdout();
+    const bool written = meshcast::geometry::write_mesh(model.mesh, path, format, &error);
+    std::clog.flush();
+    const std::string out = ::testing::internal::GetCapturedStdout(), err = ::testing::internal::GetCapturedStderr();
+    EXPECT_TRUE(written) << error;
+    EXPECT_EQ(out + err, "") << path;
+  }
+}
+
 }  // namespace
