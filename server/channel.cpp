@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
 #include "common/mesh_io.hpp"
@@ -108,43 +109,35 @@ Broadcast prepare_broadcast(const ChannelConfig& config, const std::atomic<bool>
   return broadcast;
 }
 
+// fmt, not a fixed buffer: a long model or key path must not cut the line short.
 std::vector<std::string> describe(const ChannelConfig& config, const Broadcast& broadcast) {
   const auto& c = *broadcast.carousel;
   const auto& a = c.announce();
   const double s = static_cast<double>(a.cycle_us) / 1e6;
   const double extra = static_cast<double>((a.j - 1) * c.base_bytes());
   const double without = static_cast<double>(c.bytes_per_cycle()) - extra;
-  char line[512];
+  const std::string& name = config.name;
   std::vector<std::string> lines;
-  std::snprintf(line, sizeof line, "[%s] %s (%s, %s) -> %s at %s, session %016llx", config.name.c_str(),
-                a.model_name.c_str(), config.model.c_str(), broadcast.origin.c_str(), config.group.to_string().c_str(),
-                common::format_rate(static_cast<double>(config.rate_bps)).c_str(),
-                static_cast<unsigned long long>(c.session_id()));
-  lines.emplace_back(line);
-  std::snprintf(line, sizeof line,
-                "[%s] n = %u vertices (%u base + %u stream), m = %u, k = %u, j = %u; %u packets per cycle "
-                "(%u base fragments, %u vertex packets), %llu bytes per cycle",
-                config.name.c_str(), broadcast.n, a.base_vertices, a.stream_vertices, a.chunk_size, a.chunks, a.j,
-                a.packets_per_cycle, a.base_fragments, a.vertex_packets,
-                static_cast<unsigned long long>(c.bytes_per_cycle()));
-  lines.emplace_back(line);
-  if (config.sign_key) {
-    std::snprintf(line, sizeof line, "[%s] signed: Ed25519 key %s (fingerprint %s), %zu bytes per datagram",
-                  config.name.c_str(), config.sign_key_path.c_str(),
-                  common::fingerprint(config.sign_key->public_key()).c_str(), proto::kSignatureSize);
-    lines.emplace_back(line);
-  }
-  std::snprintf(line, sizeof line,
-                "[%s] cycle time s = %s, segment time s/j = %s, expected tune-in wait s/(2j) = %s; "
-                "redundancy (j-1)/k = %.2f%%, measured extra bytes per cycle %.0f = %.2f%%",
-                config.name.c_str(), seconds(s).c_str(), seconds(s / a.j).c_str(), seconds(s / (2.0 * a.j)).c_str(),
-                a.chunks ? 100.0 * (a.j - 1) / a.chunks : 0.0, extra, without > 0 ? 100.0 * extra / without : 0.0);
-  lines.emplace_back(line);
-  if (config.cycles != 0) {
-    std::snprintf(line, sizeof line, "[%s] stops after %llu cycle%s", config.name.c_str(),
-                  static_cast<unsigned long long>(config.cycles), config.cycles == 1 ? "" : "s");
-    lines.emplace_back(line);
-  }
+  lines.push_back(fmt::format("[{}] {} ({}, {}) -> {} at {}, session {}", name, a.model_name, config.model,
+                              broadcast.origin, config.group.to_string(),
+                              common::format_rate(static_cast<double>(config.rate_bps)),
+                              proto::session_hex(c.session_id())));
+  lines.push_back(fmt::format(
+      "[{}] n = {} vertices ({} base + {} stream), m = {}, k = {}, j = {}; {} packets per cycle "
+      "({} base fragments, {} vertex packets), {} bytes per cycle",
+      name, broadcast.n, a.base_vertices, a.stream_vertices, a.chunk_size, a.chunks, a.j, a.packets_per_cycle,
+      a.base_fragments, a.vertex_packets, c.bytes_per_cycle()));
+  if (config.sign_key)
+    lines.push_back(fmt::format("[{}] signed: Ed25519 key {} (fingerprint {}), {} bytes per datagram", name,
+                                config.sign_key_path, common::fingerprint(config.sign_key->public_key()),
+                                proto::kSignatureSize));
+  lines.push_back(fmt::format(
+      "[{}] cycle time s = {}, segment time s/j = {}, expected tune-in wait s/(2j) = {}; "
+      "redundancy (j-1)/k = {:.2f}%, measured extra bytes per cycle {:.0f} = {:.2f}%",
+      name, seconds(s), seconds(s / a.j), seconds(s / (2.0 * a.j)), a.chunks ? 100.0 * (a.j - 1) / a.chunks : 0.0,
+      extra, without > 0 ? 100.0 * extra / without : 0.0));
+  if (config.cycles != 0)
+    lines.push_back(fmt::format("[{}] stops after {} cycle{}", name, config.cycles, config.cycles == 1 ? "" : "s"));
   return lines;
 }
 

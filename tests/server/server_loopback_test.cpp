@@ -426,12 +426,15 @@ TEST(ServerLoopbackTest, DropLosesASeededFraction) {
 // daemon stops by itself with exit 0 (the demo network's one-cycle phase relies on it).
 TEST(ServerLoopbackTest, CyclesSendsThatManyThenExits) {
   TempDir dir;
-  const auto stream = make_model(dir, "model.mcs", 10);
+  // In a deep folder: the start-up lines stay whole however long the model's path is.
+  const std::string folder = std::string(200, 'a') + "/" + std::string(200, 'b') + "/" + std::string(200, 'c');
+  std::filesystem::create_directories(dir / folder);
+  const auto stream = make_model(dir, folder + "/model.mcs", 10);
   const server::Carousel expected(proto::packetize(stream, 1200), 4, 8'000'000);
   const auto g = group(10) + ":" + std::to_string(port(10));
   Receiver receiver(g);
   const auto metrics = dir / "server.prom";
-  Daemon daemon({"--model", (dir / "model.mcs").string(), "--group", g, "--interface", "127.0.0.1", "--rate", "8M",
+  Daemon daemon({"--model", (dir / folder / "model.mcs").string(), "--group", g, "--interface", "127.0.0.1", "--rate", "8M",
                  "--j", "4", "--cycles", "2", "--metrics", metrics.string()},
                 dir / "server.log");
   ASSERT_TRUE(daemon.started());
@@ -442,6 +445,10 @@ TEST(ServerLoopbackTest, CyclesSendsThatManyThenExits) {
   ASSERT_EQ(got.size(), 2 * per_cycle) << daemon.log();
   expect_schedule(got, expected);
   const auto log = daemon.log();
+  EXPECT_NE(log.find("/model.mcs, stream file) -> " + g + " at 8 Mbit/s, session " +
+                     proto::session_hex(expected.session_id()) + "\n"),
+            std::string::npos)
+      << log;
   EXPECT_NE(log.find("stops after 2 cycles"), std::string::npos) << log;
   EXPECT_NE(log.find("sent 2 cycles: stopping"), std::string::npos) << log;
   EXPECT_NE(log.find("stopped after " + std::to_string(2 * per_cycle) + " datagrams"), std::string::npos) << log;
