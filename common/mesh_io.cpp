@@ -156,6 +156,20 @@ std::string build(PolygonSoup& soup, MeshLoad* load) {
   return {};
 }
 
+// Why `path` cannot be read as a mesh, or "" with load->mesh built.
+std::string read_into(const std::string& path, MeshLoad* load) {
+  const auto format = mesh_format_of(path);
+  if (!format) return "unknown mesh format (expected .off, .obj, .ply or .stl)";
+  if (auto why = common::unreadable_file(path); !why.empty()) return why;
+  std::string bytes;
+  if (!common::read_file(path, &bytes)) return "cannot open file";
+  if (bytes.empty()) return "empty file";
+  PolygonSoup soup;
+  if (auto why = parse(*format, bytes, &soup); !why.empty()) return why;
+  bytes = std::string();
+  return build(soup, load);
+}
+
 }  // namespace
 
 std::optional<MeshFormat> parse_mesh_format(std::string_view name) {
@@ -182,23 +196,14 @@ const char* extension(MeshFormat format) {
   return "ply";
 }
 
+// One return of one named MeshLoad: OpenMesh's meshes have no move constructor (a virtual
+// destructor), so any other return copies the mesh (1.4 s and twice the memory for 1.66M vertices).
 MeshLoad read_mesh(const std::string& path) {
   MeshLoad load;
-  const auto fail = [&](const std::string& why) {
+  if (auto why = read_into(path, &load); !why.empty()) {
     load.error = path + ": " + why;
     load.mesh = Mesh();
-    return std::move(load);
-  };
-  const auto format = mesh_format_of(path);
-  if (!format) return fail("unknown mesh format (expected .off, .obj, .ply or .stl)");
-  if (const auto why = common::unreadable_file(path); !why.empty()) return fail(why);
-  std::string bytes;
-  if (!common::read_file(path, &bytes)) return fail("cannot open file");
-  if (bytes.empty()) return fail("empty file");
-  PolygonSoup soup;
-  if (auto why = parse(*format, bytes, &soup); !why.empty()) return fail(why);
-  bytes = std::string();
-  if (auto why = build(soup, &load); !why.empty()) return fail(why);
+  }
   return load;
 }
 

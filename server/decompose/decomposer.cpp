@@ -22,6 +22,12 @@ using geometry::Mesh;
 
 namespace {
 
+Mesh garbage_collected(const Mesh& input) {
+  Mesh collected = input;
+  collected.garbage_collection();
+  return collected;
+}
+
 // §3.4: the client's min-angle flips favour round triangles, so a base mesh of slivers would
 // rebuild badly. A binary floor rather than a weight (DecimaterT takes one priority module, the
 // quadric): a collapse may not leave a triangle longer than 5x its height unless it improves
@@ -64,14 +70,8 @@ Decomposition decompose(const Mesh& input, const DecomposeOptions& options, Deco
   if (input.n_vertices() == 0 || input.n_faces() == 0) throw std::invalid_argument("the mesh has no faces");
 
   // spatially_ordered wants a garbage-collected mesh; copy the input only if it needs collecting.
-  Mesh mesh;
-  if (input.has_vertex_status()) {
-    Mesh collected = input;
-    collected.garbage_collection();
-    mesh = spatially_ordered(collected);
-  } else {
-    mesh = spatially_ordered(input);
-  }
+  // (Initialized, not assigned: OpenMesh's meshes have no move assignment, so that would copy.)
+  Mesh mesh = input.has_vertex_status() ? spatially_ordered(garbage_collected(input)) : spatially_ordered(input);
 
   // Quantize first, so the positions the client receives are the ones the rules were checked on.
   std::vector<std::array<double, 3>> points;

@@ -12,9 +12,12 @@ namespace meshcast::server {
 
 using geometry::Mesh;
 
-Mesh spatially_ordered(const Mesh& mesh) {
+namespace {
+
+// Fills *out in Morton order; false if the order cannot be built (out is then to be discarded).
+bool order_into(const Mesh& mesh, Mesh* out) {
   const auto n = mesh.n_vertices();
-  if (n == 0) return mesh;
+  if (n == 0) return false;
   Mesh::Point lo = mesh.point(Mesh::VertexHandle(0)), hi = lo;
   for (auto v : mesh.vertices()) {
     lo.minimize(mesh.point(v));
@@ -46,20 +49,29 @@ Mesh spatially_ordered(const Mesh& mesh) {
     Face face{};
     int i = 0;
     for (auto v : mesh.fv_range(f)) face.v[i++] = rank[static_cast<std::size_t>(v.idx())];
-    if (i != 3) return mesh;
+    if (i != 3) return false;
     face.key = std::min({face.v[0], face.v[1], face.v[2]});
     faces.push_back(face);
   }
   std::stable_sort(faces.begin(), faces.end(), [](const Face& a, const Face& b) { return a.key < b.key; });
 
-  Mesh out;
-  out.reserve(n, mesh.n_edges(), mesh.n_faces());
-  for (auto i : order) out.add_vertex(mesh.point(Mesh::VertexHandle(static_cast<int>(i))));
+  out->reserve(n, mesh.n_edges(), mesh.n_faces());
+  for (auto i : order) out->add_vertex(mesh.point(Mesh::VertexHandle(static_cast<int>(i))));
   for (const auto& face : faces) {
     const Mesh::VertexHandle a(static_cast<int>(face.v[0])), b(static_cast<int>(face.v[1])),
         c(static_cast<int>(face.v[2]));
-    if (!out.add_face(a, b, c).is_valid()) return mesh;
+    if (!out->add_face(a, b, c).is_valid()) return false;
   }
+  return true;
+}
+
+}  // namespace
+
+// One return of one named mesh: OpenMesh's meshes have no move constructor, so returning
+// anything else would copy the result once more.
+Mesh spatially_ordered(const Mesh& mesh) {
+  Mesh out;
+  if (!order_into(mesh, &out)) out = mesh;
   return out;
 }
 
