@@ -26,6 +26,11 @@ target_compile_definitions(bench_rebuild PRIVATE MESHCAST_TEST_DATA="${CMAKE_BIN
 add_executable(bench_signing ${CMAKE_CURRENT_SOURCE_DIR}/signing.cpp)
 target_link_libraries(bench_signing PRIVATE meshcast_client meshcast_server)
 
+# bench_read: seconds to read a 1.66M-vertex mesh in each format, meshcast's readers beside OpenMesh's own.
+add_executable(bench_read ${CMAKE_CURRENT_SOURCE_DIR}/read.cpp)
+target_link_libraries(bench_read PRIVATE meshcast_common)
+target_compile_definitions(bench_read PRIVATE MESHCAST_TEST_DATA="${CMAKE_BINARY_DIR}/test-data")
+
 # bench_loop: a mesh Loop-subdivided N times, as a file, for bench/orders (dense smooth models).
 add_executable(bench_loop ${CMAKE_CURRENT_SOURCE_DIR}/loop.cpp)
 target_link_libraries(bench_loop PRIVATE meshcast_common)

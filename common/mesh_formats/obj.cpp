@@ -11,9 +11,10 @@ std::string read_obj(std::string_view bytes, PolygonSoup* soup) {
   text::Lines in(bytes);
   std::string_view line;
   std::vector<std::int64_t> polygon;
+  std::vector<std::string_view> toks;
   auto at = [&] { return "line " + std::to_string(in.number()) + ": "; };
   while (in.next(&line)) {
-    const auto toks = text::tokens(line);
+    text::split_tokens(line, '#', &toks);
     if (toks.empty()) continue;
     if (toks[0] == "v") {
       Point p;

@@ -12,8 +12,10 @@ std::string read_off(std::string_view bytes, PolygonSoup* soup) {
   std::string_view line;
   std::vector<std::string_view> toks;
   auto next_line = [&] {
-    while (in.next(&line))
-      if (!(toks = text::tokens(line)).empty()) return true;
+    while (in.next(&line)) {
+      text::split_tokens(line, '#', &toks);
+      if (!toks.empty()) return true;
+    }
     return false;
   };
   auto at = [&] { return "line " + std::to_string(in.number()) + ": "; };

@@ -2,10 +2,12 @@
 // normal ... outer loop, vertex x y z three times, endloop endfacet ... endsolid", one solid
 // or several). STL
 // repeats a corner in every triangle that has it: corners at the same position become one vertex.
+#include <array>
 #include <bit>
 #include <cstring>
+#include <random>
 #include <string>
-#include <unordered_map>
+#include <vector>
 
 #include "common/mesh_formats/polygon_soup.hpp"
 #include "common/mesh_formats/text_tokens.hpp"
@@ -14,27 +16,55 @@ namespace meshcast::geometry {
 
 namespace {
 
-struct PointBits {
-  std::size_t operator()(const Point& p) const {
-    std::size_t h = 0;
-    for (int a = 0; a < 3; ++a) h = (h ^ std::bit_cast<std::uint64_t>(p[a] + 0.0)) * 0x9E3779B97F4A7C15ull;
-    return h;
-  }
-};
-
-// Gives each distinct position one index.
+// Gives each distinct position one index, in order of first appearance. An open-addressing
+// table of indices into the soup's points, at most half full: std::unordered_map's node per
+// vertex took a third of the time to read a 1.66M-vertex STL. Positions are compared bit for
+// bit, -0 as 0. The hash is seeded at random, so that no file can be made to collide in it
+// (the order of the vertices does not depend on it).
 class Welder {
  public:
-  explicit Welder(PolygonSoup* soup) : soup_(soup) {}
+  explicit Welder(PolygonSoup* soup) : soup_(soup), seed_(random_seed()), slots_(1024, kEmpty) {}
   std::int64_t index(const Point& p) {
-    const auto [it, added] = index_.try_emplace(p, static_cast<std::int64_t>(soup_->points.size()));
-    if (added) soup_->points.push_back(p);
-    return it->second;
+    if (2 * (soup_->points.size() + 1) > slots_.size()) grow();
+    const Bits bits = bits_of(p);
+    std::size_t s = slot_of(bits);
+    for (; slots_[s] != kEmpty; s = (s + 1) & (slots_.size() - 1))
+      if (bits_of(soup_->points[static_cast<std::size_t>(slots_[s])]) == bits) return slots_[s];
+    slots_[s] = static_cast<std::int64_t>(soup_->points.size());
+    soup_->points.push_back(p);
+    return slots_[s];
   }
 
  private:
+  using Bits = std::array<std::uint64_t, 3>;
+  static constexpr std::int64_t kEmpty = -1;
+  static Bits bits_of(const Point& p) {
+    return {std::bit_cast<std::uint64_t>(p[0] + 0.0), std::bit_cast<std::uint64_t>(p[1] + 0.0),
+            std::bit_cast<std::uint64_t>(p[2] + 0.0)};
+  }
+  static std::uint64_t random_seed() {
+    std::random_device device;
+    return (std::uint64_t{device()} << 32) | device();
+  }
+  std::size_t slot_of(const Bits& bits) const {
+    std::uint64_t h = seed_;
+    for (auto b : bits) h = (h ^ b) * 0x9E3779B97F4A7C15ull;
+    // splitmix64's finish: a float's 29 low mantissa bits are 0 in a double, and so are h's.
+    h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+    h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+    return static_cast<std::size_t>(h ^ (h >> 31)) & (slots_.size() - 1);
+  }
+  void grow() {
+    slots_.assign(2 * slots_.size(), kEmpty);
+    for (std::size_t i = 0; i < soup_->points.size(); ++i) {
+      std::size_t s = slot_of(bits_of(soup_->points[i]));
+      while (slots_[s] != kEmpty) s = (s + 1) & (slots_.size() - 1);
+      slots_[s] = static_cast<std::int64_t>(i);
+    }
+  }
   PolygonSoup* soup_;
-  std::unordered_map<Point, std::int64_t, PointBits> index_;
+  std::uint64_t seed_;
+  std::vector<std::int64_t> slots_;  // a power of two of them
 };
 
 float float_at(std::string_view bytes, std::size_t offset) {

@@ -37,19 +37,26 @@ class Lines {
   std::size_t number_ = 0;
 };
 
-// Whitespace-separated tokens of a line, up to a `comment` character (none: '\0').
-inline std::vector<std::string_view> tokens(std::string_view line, char comment = '#') {
-  std::vector<std::string_view> out;
+// Whitespace-separated tokens of a line, up to a `comment` character (none: '\0'), into *out
+// (cleared first; a reader reuses one vector for every line rather than allocate one a line).
+inline void split_tokens(std::string_view line, char comment, std::vector<std::string_view>* out) {
+  out->clear();
   std::size_t i = 0;
-  auto space = [&](std::size_t k) { return std::isspace(static_cast<unsigned char>(line[k])) != 0; };
+  // The C locale's white space, without a call per character.
+  auto space = [&](std::size_t k) { return line[k] == ' ' || (line[k] >= '\t' && line[k] <= '\r'); };
   while (i < line.size()) {
     while (i < line.size() && space(i)) ++i;
     if (i >= line.size() || (comment && line[i] == comment)) break;
     std::size_t j = i;
     while (j < line.size() && !space(j) && !(comment && line[j] == comment)) ++j;
-    out.push_back(line.substr(i, j - i));
+    out->push_back(line.substr(i, j - i));
     i = j;
   }
+}
+
+inline std::vector<std::string_view> tokens(std::string_view line, char comment = '#') {
+  std::vector<std::string_view> out;
+  split_tokens(line, comment, &out);
   return out;
 }
 
@@ -62,7 +69,7 @@ class Tokens {
     while (next_ == toks_.size()) {
       std::string_view line;
       if (!lines_.next(&line)) return false;
-      toks_ = tokens(line, '\0');
+      split_tokens(line, '\0', &toks_);
       next_ = 0;
       line_end_ = static_cast<std::size_t>(line.data() + line.size() - text_.data());
     }
