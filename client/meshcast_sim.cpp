@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "client/client_options.hpp"
 #include "client/early_option.hpp"
 #include "client/lossless_check.hpp"
 #include "client/loss_model.hpp"
@@ -57,6 +58,8 @@ struct Options {
   std::string log_level = "warn";
   std::string sign_key;    // sign the cycle as meshcast-server --sign-key does
   std::string verify_key;  // verify as meshcast-client --verify-key does
+  std::string roi;         // refine as meshcast-client --roi does
+  std::size_t max_vertices = client::Rebuilder::kDefaultMaxVertices;
 };
 
 struct UsageError : std::runtime_error {
@@ -112,8 +115,14 @@ int run(const Options& o) {
 
   client::LossModel loss = o.burst > 0 ? client::LossModel::bursts(o.loss, o.burst, o.seed)
                                        : client::LossModel::independent(o.loss, o.seed);
+  std::optional<client::RegionOfInterest> roi;
+  try {
+    if (!o.roi.empty()) roi = client::parse_roi(o.roi);
+  } catch (const client::UsageError& e) {
+    throw UsageError(e.what());
+  }
   client::Session session(session_options);
-  client::Rebuilder rebuilder;
+  client::Rebuilder rebuilder(roi, o.max_vertices);
   const std::size_t start = std::min(n - 1, static_cast<std::size_t>(std::floor(o.tune_in * static_cast<double>(n))));
   const std::uint64_t offered = std::uint64_t{o.cycles} * n;
   std::uint64_t sent = 0, received = 0;
@@ -170,6 +179,7 @@ int run(const Options& o) {
     j["coincident"] = s.coincident;
     j["rejected"] = s.rejected;
     j["outside_box"] = s.outside_box;
+    j["outside_roi"] = s.outside_roi;
     j["vertices_over_cap"] = rebuilder.over_cap();
     j["memory_bytes"] = engine->memory_bytes();
   }
@@ -261,6 +271,13 @@ int main(int argc, char** argv) {
       ->type_name("FILE");
   app.add_option("--verify-key", o.verify_key, "accept only datagrams signed with this public key (as meshcast-client)")
       ->type_name("FILE");
+  app.add_option("--roi", o.roi, "refine only inside sphere:X,Y,Z,R or box:X0,Y0,Z0,X1,Y1,Z1 (as meshcast-client)")
+      ->type_name("REGION");
+  app.add_option("--max-vertices", o.max_vertices,
+                 "the largest mesh rebuilt, in vertices (as meshcast-client; default 8388608); the rest are counted "
+                 "(vertices_over_cap)")
+      ->check(common::unlabelled(CLI::Range(std::size_t{4}, std::size_t{1} << 29)))
+      ->type_name("N");
   common::add_config_option(app);
   return common::run_tool<UsageError, std::invalid_argument>("meshcast-sim", [&] {
     if (!common::parse_or_help<UsageError>(app, argc, argv)) return 0;

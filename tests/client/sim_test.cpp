@@ -163,6 +163,26 @@ TEST_F(SimTest, StreamFileInputAndMeshOutput) {
   fs::remove_all(dir);
 }
 
+// --roi and --max-vertices as meshcast-client takes them: a partial model, offline, with what
+// was left out counted.
+TEST_F(SimTest, RegionOfInterestAndVertexCapAsTheClient) {
+  const auto roi = sim(kFandisk + " --roi sphere:0,0,0,0.5");
+  ASSERT_EQ(roi.exit_code, 0) << roi.out;
+  const auto& j = roi.json;
+  EXPECT_EQ(j["state"], "complete");
+  EXPECT_GT(j["outside_roi"].get<int>(), 0);
+  EXPECT_GT(j["vertices_inserted"].get<int>(), 0);
+  int accounted = 0;  // every stream vertex is inserted or counted where it went
+  for (const char* field : {"vertices_inserted", "outside_roi", "outside_box", "coincident", "rejected"})
+    accounted += j[field].get<int>();
+  EXPECT_EQ(accounted, j["stream_vertices"].get<int>());
+  const auto capped = sim(kFandisk + " --max-vertices 1000");
+  ASSERT_EQ(capped.exit_code, 0) << capped.out;
+  EXPECT_EQ(capped.json["mesh_vertices"], 1000);
+  EXPECT_EQ(capped.json["vertices_over_cap"].get<int>(),
+            capped.json["base_vertices"].get<int>() + capped.json["stream_vertices"].get<int>() - 1000);
+}
+
 TEST_F(SimTest, BadUsageExitsTwo) {
   EXPECT_EQ(sim("").exit_code, 2);
   EXPECT_EQ(sim(kFandisk + " --loss 1.5").exit_code, 2);
@@ -173,6 +193,8 @@ TEST_F(SimTest, BadUsageExitsTwo) {
   EXPECT_EQ(sim(kFandisk + " --tune-in nan").exit_code, 2);
   EXPECT_EQ(sim(kFandisk + " --seed -1").exit_code, 2);
   EXPECT_EQ(sim(kFandisk + " --vertices -1").exit_code, 2);
+  EXPECT_EQ(sim(kFandisk + " --roi ball:1").exit_code, 2);
+  EXPECT_EQ(sim(kFandisk + " --max-vertices 2").exit_code, 2);
   EXPECT_EQ(sim("/nonexistent/model.off").exit_code, 2);
   EXPECT_EQ(sim("--help").exit_code, 0);
 }
