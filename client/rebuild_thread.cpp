@@ -280,17 +280,32 @@ void RebuildThread::warn_if_silent(const SessionView& view) {
 
 // An interface deleted and made again (a VPN's tun, a USB adapter) takes the socket's
 // membership with it, and nothing joins it back: while the broadcast is quiet, the group is
-// joined anew on a fresh socket every kSilenceWarning. Where nothing was wrong it costs a
-// membership report.
+// joined anew on a fresh socket, first after rejoin_wait() and then less often, up to every
+// kSilenceWarning. Where nothing was wrong it costs a membership report.
 void RebuildThread::rejoin_if_silent(const SessionView& view) {
-  const unsigned nth = silence_->rejoin_due(view.last_packet, Clock::now());
+  const unsigned nth = silence_->rejoin_due(view.last_packet, Clock::now(), rejoin_wait());
   if (nth == 0) return;
   if (nth == 1)
     spdlog::info(
-        "joining {} anew on a fresh socket, and every {} s while nothing comes (an interface that was "
-        "made again has lost the membership)",
-        join_text(options_), std::chrono::duration_cast<std::chrono::seconds>(kSilenceWarning).count());
+        "no datagram for {:.0f} s: joining {} anew on a fresh socket, and again while nothing comes, at most every "
+        "{} s (an interface that was made again has lost the membership)",
+        std::chrono::duration<double>(Clock::now() - view.last_packet.value_or(start_)).count(), join_text(options_),
+        std::chrono::duration_cast<std::chrono::seconds>(kSilenceWarning).count());
   receiver_.reopen();
+}
+
+// kFirstRejoin, or 8 of the announced broadcast's datagram gaps where that is longer (a slow
+// broadcast is not a broken one), never more than kSilenceWarning.
+RebuildThread::Clock::duration RebuildThread::rejoin_wait() const {
+  const auto limit = std::chrono::duration_cast<std::chrono::microseconds>(kSilenceWarning);
+  std::chrono::microseconds gaps = std::chrono::duration_cast<std::chrono::microseconds>(kFirstRejoin);
+  if (announce_.packets_per_cycle > 0) {
+    // Clamped before it is scaled: a forged ANNOUNCE may claim any cycle time.
+    const std::uint64_t gap_us = std::min<std::uint64_t>(announce_.cycle_us / announce_.packets_per_cycle,
+                                                         static_cast<std::uint64_t>(limit.count()));
+    gaps = std::max(gaps, 8 * std::chrono::microseconds(gap_us));
+  }
+  return std::min(gaps, limit);
 }
 
 }  // namespace meshcast::client

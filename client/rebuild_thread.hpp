@@ -58,11 +58,13 @@ class RebuildThread {
   void warn_if_falling_behind(const StatusReport& r);
   void warn_if_silent(const SessionView& view);
   void rejoin_if_silent(const SessionView& view);
+  Clock::duration rejoin_wait() const;
 
   static constexpr std::size_t kSlice = 16;  // vertex packets per piece
   static constexpr auto kDropWarningEvery = std::chrono::seconds(10);
   // A broadcast paces its datagrams evenly, so this long without one is not a slow server.
   static constexpr auto kSilenceWarning = std::chrono::seconds(30);
+  static constexpr auto kFirstRejoin = std::chrono::seconds(5);
 
   const ClientOptions& options_;
   WorkQueue& queue_;

@@ -1,5 +1,7 @@
 #include "client/silence_watch.hpp"
 
+#include <algorithm>
+
 namespace meshcast::client {
 
 SilenceWatch::Change SilenceWatch::update(std::optional<Clock::time_point> last, Clock::time_point now) {
@@ -15,11 +17,14 @@ SilenceWatch::Change SilenceWatch::update(std::optional<Clock::time_point> last,
   return last ? Change::went_quiet : Change::never_heard;
 }
 
-unsigned SilenceWatch::rejoin_due(std::optional<Clock::time_point> last, Clock::time_point now) {
+unsigned SilenceWatch::rejoin_due(std::optional<Clock::time_point> last, Clock::time_point now,
+                                  Clock::duration first) {
   const Clock::time_point heard = last ? *last : joined_;
   if (rejoined_at_ && heard > *rejoined_at_) rejoins_ = 0;  // a datagram since the last rejoin
   const Clock::time_point quiet_from = rejoins_ > 0 ? *rejoined_at_ : heard;
-  if (now - quiet_from < after_) return 0;
+  Clock::duration wait = std::min(first, after_);
+  for (unsigned i = 0; i < rejoins_ && wait < after_; ++i) wait = std::min(2 * wait, after_);
+  if (now - quiet_from < wait) return 0;
   rejoined_at_ = now;
   return ++rejoins_;
 }

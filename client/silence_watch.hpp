@@ -21,9 +21,10 @@ class SilenceWatch {
   Change update(std::optional<Clock::time_point> last, Clock::time_point now);
   // The silence that heard_again ended: from the datagram before it (or joining) to the one after.
   Clock::duration last_silence() const { return last_silence_; }
-  // While a silence lasts, whether to join the group anew: 1 once it has lasted `after`,
-  // then 2, 3, ... every `after` more; 0 when not due. A datagram starts the count again.
-  unsigned rejoin_due(std::optional<Clock::time_point> last, Clock::time_point now);
+  // While a silence lasts, whether to join the group anew: 1 once it has lasted `first`, then
+  // 2, 3, ... each after twice the wait before it, at most `after` (5, 10, 20, 30, 30 s, ...);
+  // 0 when not due. A datagram starts the count again.
+  unsigned rejoin_due(std::optional<Clock::time_point> last, Clock::time_point now, Clock::duration first);
 
  private:
   Clock::time_point joined_;

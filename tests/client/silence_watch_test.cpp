@@ -1,4 +1,4 @@
-// SilenceWatch: a broadcast gone quiet is reported once, and its end once; a rejoin is due every interval of it.
+// SilenceWatch: a broadcast gone quiet is reported once, and its end once; rejoins come soon, then less often.
 #include "client/silence_watch.hpp"
 
 #include <gtest/gtest.h>
@@ -33,21 +33,33 @@ TEST(SilenceWatch, ABroadcastThatStopsIsReportedOnceItHasBeenQuietForTheInterval
   EXPECT_EQ(watch.update(t0 + 110s, t0 + 140s), Change::went_quiet);
 }
 
-// Joining anew: once the silence has lasted the interval, then every interval more; a
-// datagram starts the count again.
-TEST(SilenceWatch, ARejoinIsDueEveryIntervalOfSilence) {
+// Joining anew: once the silence has lasted the first wait, then after twice the wait before,
+// at most every interval; a datagram starts the count again.
+TEST(SilenceWatch, RejoinsComeSoonThenLessOftenUpToTheInterval) {
   const auto t0 = SilenceWatch::Clock::now();
   SilenceWatch watch(t0, 30s);
-  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 29s), 0u);
-  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 30s), 1u);
-  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 31s), 0u);
-  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 59s), 0u);
-  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 60s), 2u);
-  // Datagrams came after the second rejoin, then stopped at 70 s.
-  EXPECT_EQ(watch.rejoin_due(t0 + 61s, t0 + 62s), 0u);
-  EXPECT_EQ(watch.rejoin_due(t0 + 70s, t0 + 99s), 0u);
-  EXPECT_EQ(watch.rejoin_due(t0 + 70s, t0 + 100s), 1u);
-  EXPECT_EQ(watch.rejoin_due(t0 + 70s, t0 + 130s), 2u);
+  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 4s, 5s), 0u);
+  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 5s, 5s), 1u);
+  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 14s, 5s), 0u);
+  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 15s, 5s), 2u);  // 10 s after the first
+  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 35s, 5s), 3u);  // 20 s
+  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 64s, 5s), 0u);
+  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 65s, 5s), 4u);  // 30 s, the most
+  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 95s, 5s), 5u);
+  // Datagrams came after the fifth rejoin, then stopped at 100 s: soon again.
+  EXPECT_EQ(watch.rejoin_due(t0 + 96s, t0 + 97s, 5s), 0u);
+  EXPECT_EQ(watch.rejoin_due(t0 + 100s, t0 + 104s, 5s), 0u);
+  EXPECT_EQ(watch.rejoin_due(t0 + 100s, t0 + 105s, 5s), 1u);
+  EXPECT_EQ(watch.rejoin_due(t0 + 100s, t0 + 115s, 5s), 2u);
+}
+
+// A first wait longer than the interval (a very slow broadcast) is the interval.
+TEST(SilenceWatch, TheFirstWaitIsAtMostTheInterval) {
+  const auto t0 = SilenceWatch::Clock::now();
+  SilenceWatch watch(t0, 30s);
+  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 29s, 60s), 0u);
+  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 30s, 60s), 1u);
+  EXPECT_EQ(watch.rejoin_due(std::nullopt, t0 + 60s, 60s), 2u);
 }
 
 }  // namespace
