@@ -87,6 +87,12 @@ bool is_base_datagram(std::span<const std::uint8_t> datagram) {
 }
 
 int run(const Options& o) {
+  std::optional<client::RegionOfInterest> roi;  // checked before a mesh is prepared
+  try {
+    if (!o.roi.empty()) roi = client::parse_roi(o.roi);
+  } catch (const client::UsageError& e) {
+    throw UsageError(e.what());
+  }
   auto stream = load_stream(o);
   if (o.order == "random") {
     // A random permutation of all vertices, before the packetizer sees them.
@@ -115,12 +121,6 @@ int run(const Options& o) {
 
   client::LossModel loss = o.burst > 0 ? client::LossModel::bursts(o.loss, o.burst, o.seed)
                                        : client::LossModel::independent(o.loss, o.seed);
-  std::optional<client::RegionOfInterest> roi;
-  try {
-    if (!o.roi.empty()) roi = client::parse_roi(o.roi);
-  } catch (const client::UsageError& e) {
-    throw UsageError(e.what());
-  }
   client::Session session(session_options);
   client::Rebuilder rebuilder(roi, o.max_vertices);
   const std::size_t start = std::min(n - 1, static_cast<std::size_t>(std::floor(o.tune_in * static_cast<double>(n))));
