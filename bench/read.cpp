@@ -2,6 +2,7 @@
 // then mesh_io's checks and the mesh they build) beside OpenMesh's own readers on the same
 // file, in each format the tools read: armadillo x Loop^3 (1.66M vertices) written as binary
 // PLY, OFF, OBJ and binary STL. The two readers take turns; each figure is the best of three.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
