@@ -110,7 +110,7 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
   app.add_option("--max-vertices", o.max_vertices,
                  "the largest mesh rebuilt, in vertices, at about 280 bytes each (default 8388608: 2.3 GB); "
                  "a larger model is rebuilt from its first vertices, and the rest are counted (vertices_over_cap)")
-      ->check(common::unlabelled(CLI::Range(std::size_t{4}, std::size_t{1} << 29)))
+      ->check(common::unlabelled(CLI::Range(Rebuilder::kFewestMaxVertices, Rebuilder::kMostMaxVertices)))
       ->type_name("N");
   app.add_option("--log-level", o.log_level, "trace|debug|info|warn|error|off (default info)")
       ->check(common::log_level_validator())

@@ -276,7 +276,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-vertices", o.max_vertices,
                  "the largest mesh rebuilt, in vertices (as meshcast-client; default 8388608); the rest are counted "
                  "(vertices_over_cap)")
-      ->check(common::unlabelled(CLI::Range(std::size_t{4}, std::size_t{1} << 29)))
+      ->check(
+          common::unlabelled(CLI::Range(client::Rebuilder::kFewestMaxVertices, client::Rebuilder::kMostMaxVertices)))
       ->type_name("N");
   common::add_config_option(app);
   return common::run_tool<UsageError, std::invalid_argument>("meshcast-sim", [&] {

@@ -36,6 +36,9 @@ class Rebuilder {
   // from its first vertices. Vertices past it are dropped (over_cap). 8.4M vertices at about
   // 280 bytes each keep the engine near 2.3 GB.
   static constexpr std::size_t kDefaultMaxVertices = std::size_t{1} << 23;
+  // The values --max-vertices takes (meshcast-client, meshcast-sim): from a tetrahedron's 4 to
+  // 2^29 (about 150 GB).
+  static constexpr std::size_t kFewestMaxVertices = 4, kMostMaxVertices = std::size_t{1} << 29;
 
   explicit Rebuilder(std::optional<RegionOfInterest> roi = std::nullopt,
                      std::size_t max_vertices = kDefaultMaxVertices);
