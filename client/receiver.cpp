@@ -5,6 +5,7 @@
 #include <system_error>
 
 #include <asio/post.hpp>
+#include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
 namespace meshcast::client {
@@ -38,9 +39,10 @@ void Receiver::reopen() {
       socket_drops_ = 0;
       count_kernel_drops();
       reopens_.fetch_add(1, std::memory_order_relaxed);
+      reopen_failure_.succeeded();
       do_receive();
     } catch (const std::system_error& e) {
-      spdlog::warn("cannot open and join the socket anew: {}; the old one stays", e.what());
+      reopen_failure_.failed(fmt::format("cannot open and join a fresh socket: {}; the old one stays", e.what()));
     }
   });
 }

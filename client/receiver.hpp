@@ -66,6 +66,9 @@ class Receiver {
   std::atomic<std::uint64_t> reopens_{0};
   // A socket error: logged when it starts, at most once a minute after, and when it ends.
   common::RepeatedFailure receive_failure_{"receive", "receiving again", std::chrono::minutes(1)};
+  // A rejoin that fails (the interface still missing) comes back every 30 s while the
+  // broadcast is quiet: logged when it starts, at most every 5 minutes after, and when it ends.
+  common::RepeatedFailure reopen_failure_{"rejoin", "a fresh socket joined", std::chrono::minutes(5)};
   bool stopped_ = false;
 };
 

@@ -5,39 +5,16 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
-#include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
-#include <spdlog/sinks/ostream_sink.h>
-#include <spdlog/spdlog.h>
+#include "tests/support/log_capture.hpp"
 
 namespace {
 
 using meshcast::common::RepeatedFailure;
+using meshcast::testing::LogCapture;
 using namespace std::chrono_literals;
-
-// The default logger, writing "level: message" lines into a string for one test.
-class LogCapture {
- public:
-  LogCapture() : previous_(spdlog::default_logger()) {
-    auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(text_);
-    sink->set_pattern("%l: %v");
-    spdlog::set_default_logger(std::make_shared<spdlog::logger>("capture", sink));
-  }
-  ~LogCapture() { spdlog::set_default_logger(previous_); }
-  std::vector<std::string> lines() const {
-    std::vector<std::string> out;
-    std::istringstream in(text_.str());
-    for (std::string line; std::getline(in, line);) out.push_back(line);
-    return out;
-  }
-
- private:
-  std::shared_ptr<spdlog::logger> previous_;
-  std::ostringstream text_;
-};
 
 TEST(RepeatedFailure, LogsTheStartOncePerIntervalAndTheEnd) {
   LogCapture log;
