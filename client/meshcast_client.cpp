@@ -8,12 +8,14 @@
 #include <system_error>
 
 #include <asio/io_context.hpp>
+#include <spdlog/spdlog.h>
 
 #include "client/client_daemon.hpp"
 #include "client/client_options.hpp"
 #include "common/logging.hpp"
 #include "common/multicast.hpp"
 #include "common/tool_main.hpp"
+#include "common/version.hpp"
 
 namespace {
 
@@ -81,6 +83,7 @@ int main(int argc, char** argv) {
     if (options->check) return check(*options);
     make_out_folder(options->out);
     common::setup_logging(options->log_level, "meshcast-client");
+    spdlog::info("{} starting", common::version_line("meshcast-client"));
     return client::run_client(*options);
   });
 }

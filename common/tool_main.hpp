@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "common/logging.hpp"
+#include "common/version.hpp"
 
 namespace meshcast::common {
 
@@ -39,14 +40,25 @@ inline std::string config_error_message(const std::string& what) {
   return "--config: unknown option '" + key + "'";
 }
 
-// Parses argv into `app`; false once --help has printed the help (the tool then exits 0).
-// A bad option throws Error with CLI11's one-line message.
+// The tool's name as it was called: argv[0] without its folder.
+inline std::string tool_name(const char* argv0) {
+  const std::string path = argv0 != nullptr ? argv0 : "meshcast";
+  return path.substr(path.find_last_of('/') + 1);
+}
+
+// Parses argv into `app`; false once --help has printed the help or --version the version
+// (the tool then exits 0). A bad option throws Error with CLI11's one-line message.
 template <typename Error>
 bool parse_or_help(CLI::App& app, int argc, const char* const* argv) {
+  app.set_version_flag("--version", version_line(tool_name(argc > 0 ? argv[0] : nullptr)),
+                       "print the version (and the wire protocol's) and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
     std::cout << app.help();
+    return false;
+  } catch (const CLI::CallForVersion& e) {
+    std::cout << e.what() << '\n';
     return false;
   } catch (const CLI::ConfigError& e) {
     throw Error(config_error_message(e.what()));

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 #include <new>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -63,6 +64,12 @@ TEST(ParseOrHelp, HelpPrintsAndStopsABadOptionThrows) {
   EXPECT_EQ(n, 4);
 }
 
+TEST(VersionLine, NamesTheToolTheReleaseAndTheProtocol) {
+  EXPECT_TRUE(std::regex_match(meshcast::common::version_line("meshcast-x"),
+                               std::regex(R"(meshcast-x [0-9]+\.[0-9]+\.[0-9]+ \(protocol [0-9]+\))")))
+      << meshcast::common::version_line("meshcast-x");
+}
+
 // A config file's keys are options like the command line's: a key no option takes, or a
 // [section] in a tool that has none, is an error that names it, not silently ignored.
 using ConfigFile = meshcast::testing::TempDirTest;
@@ -104,16 +111,19 @@ class ToolRunTest : public meshcast::testing::TempDirTest {
   }
 };
 
-// Every tool, the same contract: --help exits 0 with the usage on stdout; an unknown option
-// exits 2 with one line on stderr that names the tool.
+// Every tool, the same contract: --help exits 0 with the usage on stdout, --version with
+// one line (even where other options are required); an unknown option exits 2 with one line
+// on stderr that names the tool.
 using ToolCommandLine = ToolRunTest;
 
-TEST_F(ToolCommandLine, HelpExits0AndAnUnknownOptionExits2WithOneLine) {
+TEST_F(ToolCommandLine, HelpAndVersionExit0AndAnUnknownOptionExits2WithOneLine) {
   for (const std::string tool :
        {"meshcast-prep", "meshcast-server", "meshcast-client", "meshcast-sim", "meshcast-compare", "meshcast-keygen"}) {
     std::string out, err;
     EXPECT_EQ(run(tool + " --help", &out, &err), 0) << tool;
     EXPECT_NE(out.find("Usage: " + tool), std::string::npos) << tool << ": " << out;
+    EXPECT_EQ(run(tool + " --version", &out, &err), 0) << tool << ": " << err;
+    EXPECT_EQ(out, meshcast::common::version_line(tool) + "\n");
     EXPECT_EQ(run(tool + " --no-such-option", &out, &err), 2) << tool;
     EXPECT_EQ(err.rfind(tool + ": ", 0), 0u) << err;
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
