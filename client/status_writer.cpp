@@ -7,6 +7,7 @@
 
 #include "common/atomic_file.hpp"
 #include "common/prometheus_text.hpp"
+#include "common/version.hpp"
 
 namespace meshcast::client {
 namespace {
@@ -35,6 +36,7 @@ nlohmann::json optional_time(const std::optional<double>& value) {
 
 nlohmann::json to_json(const StatusReport& r) {
   nlohmann::json j;
+  j["version"] = common::release();
   j["session"] = r.session;
   j["model"] = r.model;
   j["state"] = r.state;
@@ -75,6 +77,7 @@ nlohmann::json to_json(const StatusReport& r) {
 
 std::string to_prometheus(const StatusReport& r) {
   common::PrometheusText out("meshcast_client_");
+  out.build_info();
   out.family("info", "gauge", "The session and model being received.");
   out.sample("info", 1, {{"session", r.session}, {"model", r.model}, {"state", r.state}, {"group", r.group}});
   out.family("state", "gauge", "1 for the state the session is in.");

@@ -1,5 +1,8 @@
 #include "common/prometheus_text.hpp"
 
+#include "common/version.hpp"
+#include "proto/datagram.hpp"
+
 namespace meshcast::common {
 namespace {
 
@@ -34,6 +37,11 @@ void PrometheusText::sample(std::string_view name, double value, const MetricLab
     out_ << '}';
   }
   out_ << ' ' << value << '\n';
+}
+
+void PrometheusText::build_info() {
+  family("build_info", "gauge", "The meshcast release and wire protocol version of the writer.");
+  sample("build_info", 1, {{"version", release()}, {"protocol", std::to_string(proto::kVersion)}});
 }
 
 }  // namespace meshcast::common

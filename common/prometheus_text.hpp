@@ -25,6 +25,8 @@ class PrometheusText {
     family(name, type, help);
     sample(name, value);
   }
+  // build_info{version="0.1.0",protocol="1"} 1: which build wrote the file.
+  void build_info();
   std::string str() const { return out_.str(); }
 
  private:

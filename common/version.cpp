@@ -4,9 +4,11 @@
 
 namespace meshcast::common {
 
+// MESHCAST_VERSION comes from common/CMakeLists.txt, for this file alone.
+const char* release() { return MESHCAST_VERSION; }
+
 std::string version_line(std::string_view tool) {
-  // MESHCAST_VERSION comes from common/CMakeLists.txt, for this file alone.
-  return std::string(tool) + " " MESHCAST_VERSION " (protocol " + std::to_string(proto::kVersion) + ")";
+  return std::string(tool) + " " + release() + " (protocol " + std::to_string(proto::kVersion) + ")";
 }
 
 }  // namespace meshcast::common

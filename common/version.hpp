@@ -8,6 +8,8 @@
 
 namespace meshcast::common {
 
+// "0.1.0".
+const char* release();
 // "meshcast-server 0.1.0 (protocol 1)".
 std::string version_line(std::string_view tool);
 

@@ -6,6 +6,7 @@ namespace meshcast::server {
 
 std::string to_prometheus(const std::vector<ChannelMetrics>& channels, double updated_at) {
   common::PrometheusText out("meshcast_server_");
+  out.build_info();
   out.family("info", "gauge", "The model and session each channel sends.");
   for (const auto& c : channels)
     out.sample("info", 1, {{"channel", c.channel}, {"model", c.model}, {"session", c.session}, {"group", c.group}});

@@ -6,9 +6,11 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
 
 #include "client/status_writer.hpp"
 #include "common/mesh_io.hpp"
+#include "common/version.hpp"
 
 namespace meshcast::client {
 namespace {
@@ -187,6 +189,7 @@ TEST_F(SnapshotWriterTest, StatusJsonAndMetricsCarryTheDesignFields) {
   EXPECT_EQ(j["started_at"], "2023-11-14T22:13:20.000Z");
   EXPECT_EQ(j["last_packet_at"], "2023-11-14T22:13:21.250Z");
   EXPECT_EQ(j["vertices_over_cap"], 3);
+  EXPECT_EQ(j["version"], common::release());
   std::ifstream prom(metrics);
   std::stringstream text;
   text << prom.rdbuf();
@@ -197,6 +200,10 @@ TEST_F(SnapshotWriterTest, StatusJsonAndMetricsCarryTheDesignFields) {
   EXPECT_NE(text.str().find("meshcast_client_last_packet_timestamp_seconds 1700000001.25\n"),
             std::string::npos);
   EXPECT_NE(text.str().find("meshcast_client_vertices_over_cap 3\n"), std::string::npos);
+  EXPECT_NE(text.str().find("meshcast_client_build_info{version=\"" + std::string(common::release()) +
+                            "\",protocol=\"1\"} 1\n"),
+            std::string::npos)
+      << text.str();
 }
 
 }  // namespace

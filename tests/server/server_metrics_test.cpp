@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <string>
 
+#include "common/version.hpp"
+
 namespace meshcast::server {
 namespace {
 
@@ -39,6 +41,8 @@ TEST(ServerMetrics, OneFamilyPerQuantityAndOneSamplePerChannel) {
         "meshcast_server_cycle_seconds{channel=\"west\"} 2\n",
         "meshcast_server_updated_timestamp_seconds 1700000000.5\n"})
     EXPECT_NE(text.find(line), std::string::npos) << line << text;
+  const std::string build = "meshcast_server_build_info{version=\"" + std::string(common::release()) + "\",protocol=\"1\"} 1\n";
+  EXPECT_EQ(count(text, build), 1u) << text;
   // A family's samples follow its TYPE line, before the next family.
   const auto type = text.find("# TYPE meshcast_server_cycles_total");
   EXPECT_LT(type, text.find("meshcast_server_cycles_total{channel=\"east\"}"));
