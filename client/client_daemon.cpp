@@ -15,6 +15,7 @@
 #include "client/rebuild_thread.hpp"
 #include "client/receiver.hpp"
 #include "common/sd_notify.hpp"
+#include "common/version.hpp"
 
 namespace meshcast::client {
 namespace {
@@ -87,7 +88,8 @@ int run_client(const ClientOptions& options) {
   Receiver receiver(
       std::move(socket), [&intake](std::span<const std::uint8_t> d) { intake.on_datagram(d); }, reopen);
   receiver.start();
-  spdlog::info("joined {}; receive buffer {} bytes", join_text(options), receiver.receive_buffer());
+  spdlog::info("{}: joined {}; receive buffer {} bytes", common::version_line("meshcast-client"), join_text(options),
+               receiver.receive_buffer());
   common::notify_ready();
 
   RebuildThread worker(options, queue, intake, receiver, flags);

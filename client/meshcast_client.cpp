@@ -8,14 +8,12 @@
 #include <system_error>
 
 #include <asio/io_context.hpp>
-#include <spdlog/spdlog.h>
 
 #include "client/client_daemon.hpp"
 #include "client/client_options.hpp"
 #include "common/logging.hpp"
 #include "common/multicast.hpp"
 #include "common/tool_main.hpp"
-#include "common/version.hpp"
 
 namespace {
 
@@ -83,7 +81,6 @@ int main(int argc, char** argv) {
     if (options->check) return check(*options);
     make_out_folder(options->out);
     common::setup_logging(options->log_level, "meshcast-client");
-    spdlog::info("{} starting", common::version_line("meshcast-client"));
     return client::run_client(*options);
   });
 }

@@ -4,13 +4,11 @@
 #include <system_error>
 
 #include <asio/io_context.hpp>
-#include <spdlog/spdlog.h>
 
 #include "client/lossless_check.hpp"
 #include "common/logging.hpp"
 #include "common/multicast.hpp"
 #include "common/tool_main.hpp"
-#include "common/version.hpp"
 #include "server/channel.hpp"
 #include "server/server_config.hpp"
 #include "server/server_daemon.hpp"
@@ -46,7 +44,6 @@ int main(int argc, char** argv) {
     const auto config = server::resolve_config(*command_line);
     if (command_line->check) return check(config);
     common::setup_logging(config.log_level, "meshcast-server");
-    spdlog::info("{} starting", common::version_line("meshcast-server"));
     server::ServerDaemon daemon(*command_line, config, client::check_lossless);
     return daemon.run();
   });

@@ -16,6 +16,7 @@
 #include "common/logging.hpp"
 #include "common/sd_notify.hpp"
 #include "common/units.hpp"
+#include "common/version.hpp"
 #include "server/decompose/decomposer.hpp"
 #include "proto/datagram.hpp"
 #include "server/server_metrics.hpp"
@@ -135,7 +136,8 @@ int ServerDaemon::run() {
   for (auto& channel : channels_) channel->start();
   last_status_ = std::chrono::steady_clock::now();
   common::notify_ready();
-  spdlog::info("sending on {} channel{}", channels_.size(), channels_.size() == 1 ? "" : "s");
+  spdlog::info("{}: sending on {} channel{}", common::version_line("meshcast-server"), channels_.size(),
+               channels_.size() == 1 ? "" : "s");
   do_signal();
   do_status();
   do_watchdog();
