@@ -23,15 +23,35 @@ void write_flip(ByteWriter& w, const FlipParams& flip) {
   w.u32(flip.flip_budget);
 }
 
+namespace {
+
+// Names end up in file names: printable ASCII without path separators.
+bool name_char(char c) { return c >= 0x20 && c <= 0x7E && c != '/' && c != '\\'; }
+
+}  // namespace
+
+std::string model_name(std::string_view raw) {
+  std::string name;
+  bool in_character = false;  // after a non-ASCII byte: its UTF-8 continuation bytes add nothing
+  for (const char c : raw) {
+    const auto byte = static_cast<unsigned char>(c);
+    const bool continuation = (byte & 0xC0) == 0x80;
+    if (continuation && in_character) continue;
+    in_character = byte >= 0x80;
+    name.push_back(name_char(c) ? c : '_');
+    if (name.size() == kMaxModelName) break;
+  }
+  return name;
+}
+
 Error read_name(ByteReader& r, std::string& name) {
   const std::size_t n = r.u8();
   auto bytes = r.bytes(n);
   if (r.failed()) return Error::truncated;
   if (n > kMaxModelName) return Error::bad_name;
   name.assign(bytes.begin(), bytes.end());
-  // Names end up in file names: printable ASCII without path separators.
   for (char c : name)
-    if (c < 0x20 || c > 0x7E || c == '/' || c == '\\') return Error::bad_name;
+    if (!name_char(c)) return Error::bad_name;
   return Error::none;
 }
 

@@ -3,12 +3,17 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "proto/byte_io.hpp"
 #include "proto/result.hpp"
 #include "proto/types.hpp"
 
 namespace meshcast::proto {
+
+// The model name a stream carries for `raw` (a file's stem, "Büste"): each byte or UTF-8
+// character read_name refuses becomes '_' ("B_ste"), cut to kMaxModelName.
+std::string model_name(std::string_view raw);
 
 void write_name(ByteWriter& w, const std::string& name);  // u8 length + bytes, cut to kMaxModelName
 void write_box(ByteWriter& w, const Box& box);            // 6 x f64: min xyz, max xyz

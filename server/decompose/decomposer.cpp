@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/base_mesh.hpp"
+#include "proto/fields.hpp"
 #include "proto/quantizer.hpp"
 #include "server/decompose/decimater.hpp"
 #include "server/decompose/mod_feature_path.hpp"
@@ -146,7 +147,7 @@ Decomposition decompose(const Mesh& input, const DecomposeOptions& options, Deco
   }
 
   proto::Stream& stream = result.stream;
-  stream.model_name = options.model_name.substr(0, proto::kMaxModelName);
+  stream.model_name = proto::model_name(options.model_name);
   stream.box = box;
   stream.quant_bits = static_cast<std::uint8_t>(options.quant_bits);
   stream.flip = options.flip;

@@ -342,6 +342,18 @@ TEST(Decompose, IsDeterministic) {
   EXPECT_NE(a, meshcast::proto::encode_stream_file(decompose(input, options).stream));
 }
 
+// A file's stem is the model name, and file names are not printable ASCII: "Büste.off"
+// once made a stream that prep wrote and that nothing, prep's --inspect included, could read.
+TEST(Decompose, AnyFileNameGivesAStreamThatDecodes) {
+  const Mesh input = load("elephant.off");
+  DecomposeOptions options;
+  options.model_name = "B\xC3\xBCste de l'\xC3\xA9l\xC3\xA9phant\t1\\2";
+  const auto bytes = meshcast::proto::encode_stream_file(decompose(input, options).stream);
+  const auto decoded = meshcast::proto::decode_stream_file(bytes);
+  ASSERT_TRUE(decoded.ok()) << meshcast::proto::to_string(decoded.error());
+  EXPECT_EQ(decoded.value().model_name, "B_ste de l'_l_phant_1_2");
+}
+
 TEST(Decompose, PositionsAreOnTheQuantizerGrid) {
   DecomposeOptions options;
   options.quant_bits = 10;
