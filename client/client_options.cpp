@@ -2,6 +2,9 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -15,6 +18,19 @@
 
 namespace meshcast::client {
 namespace {
+
+constexpr std::uint64_t kFewestBufferBytes = 64 << 10;
+
+// Whether two paths name one file, whether it exists yet or not ("s.json", "./s.json").
+bool same_file(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  auto resolved = [](const std::string& path) {
+    std::error_code ec;
+    const auto full = fs::weakly_canonical(fs::absolute(path, ec), ec);
+    return ec ? fs::path(path) : full;
+  };
+  return resolved(a) == resolved(b);
+}
 
 // "1,2.5,-3": every item a finite number, none empty.
 std::vector<double> parse_numbers(std::string_view text) {
@@ -124,6 +140,10 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
     *exit_code = 0;
     return std::nullopt;
   }
+  // An empty value would quietly mean "none": no folder, or no verification at all.
+  if (o.out.empty()) throw UsageError("--out: give a folder for the snapshots");
+  if (app.count("--verify-key") > 0 && o.verify_key_path.empty())
+    throw UsageError("--verify-key: give the server's public key file (an empty path would verify nothing)");
   std::string error;
   auto endpoint = common::parse_group(group, &error);
   if (!endpoint) throw UsageError("--group: " + error);
@@ -145,12 +165,16 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
   }
   if (!roi.empty()) o.roi = parse_roi(roi);
   o.buffer_bytes = *common::parse_size(buffer);
+  // It holds the base mesh while it arrives (about 7 kB for 1000 faces), and the packets before it.
+  if (o.buffer_bytes < kFewestBufferBytes) throw UsageError("--buffer is at least 64k");
   o.queue_bytes = *common::parse_size(queue_memory);
   if (o.queue_bytes < (1u << 20)) throw UsageError("--queue-memory is at least 1M");
   o.early = parse_early(early);
   const auto rcv = *common::parse_size(rcvbuf);
   if (rcv > (1u << 30)) throw UsageError("--rcvbuf is at most 1G");
   o.rcvbuf = static_cast<int>(rcv);
+  if (!o.status_path.empty() && !o.metrics_path.empty() && same_file(o.status_path, o.metrics_path))
+    throw UsageError("--status and --metrics name the same file: " + o.status_path);
   // Rewritten every --status-every: a path that cannot be written would fail each time.
   for (const auto& [option, path] : {std::pair{"--status", o.status_path}, std::pair{"--metrics", o.metrics_path}}) {
     if (path.empty()) continue;

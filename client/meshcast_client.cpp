@@ -25,7 +25,8 @@ using meshcast::client::UsageError;
 void check_folder(const std::string& option, const fs::path& folder, bool created) {
   fs::path at = folder.empty() ? fs::path(".") : folder;
   std::error_code ec;
-  while (created && !fs::exists(at, ec) && at.has_relative_path() && at != at.parent_path()) at = at.parent_path();
+  while (created && !fs::exists(at, ec) && at.has_relative_path() && at != at.parent_path())
+    at = at.has_parent_path() ? at.parent_path() : fs::path(".");  // "snapshots" is made in "."
   if (!fs::is_directory(at, ec)) throw UsageError(option + ": " + at.string() + " is not a folder");
   if (::access(at.c_str(), W_OK | X_OK) != 0) throw UsageError(option + ": cannot write in " + at.string());
 }

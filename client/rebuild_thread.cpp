@@ -225,6 +225,7 @@ void RebuildThread::write_status() {
   warn_if_falling_behind(r);
   warn_if_silent(view);
   rejoin_if_silent(view);
+  warn_if_refused(view);
   if (status_.enabled()) {
     std::string error;
     if (status_.write(r, &error))
@@ -276,6 +277,10 @@ void RebuildThread::warn_if_silent(const SessionView& view) {
                    std::chrono::duration<double>(silence_->last_silence()).count());
       break;
   }
+}
+
+void RebuildThread::warn_if_refused(const SessionView& view) {
+  if (const auto line = refusals_.update(view.state, view.counters, Clock::now())) spdlog::warn("{}", *line);
 }
 
 // An interface deleted and made again (a VPN's tun, a USB adapter) takes the socket's

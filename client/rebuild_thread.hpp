@@ -16,6 +16,7 @@
 #include "client/intake.hpp"
 #include "client/rebuilder.hpp"
 #include "client/receiver.hpp"
+#include "client/refusal_watch.hpp"
 #include "client/silence_watch.hpp"
 #include "client/snapshot_writer.hpp"
 #include "client/status_writer.hpp"
@@ -58,6 +59,7 @@ class RebuildThread {
   void warn_if_falling_behind(const StatusReport& r);
   void warn_if_silent(const SessionView& view);
   void rejoin_if_silent(const SessionView& view);
+  void warn_if_refused(const SessionView& view);
   Clock::duration rejoin_wait() const;
 
   static constexpr std::size_t kSlice = 16;  // vertex packets per piece
@@ -65,6 +67,8 @@ class RebuildThread {
   // A broadcast paces its datagrams evenly, so this long without one is not a slow server.
   static constexpr auto kSilenceWarning = std::chrono::seconds(30);
   static constexpr auto kFirstRejoin = std::chrono::seconds(5);
+  // Datagrams refused this long with no session adopted: a tune-in waits at most a segment.
+  static constexpr auto kRefusalWarning = std::chrono::seconds(10);
 
   const ClientOptions& options_;
   WorkQueue& queue_;
@@ -83,6 +87,7 @@ class RebuildThread {
   std::uint64_t warned_queue_drops_ = 0, warned_kernel_drops_ = 0;
   std::optional<Clock::time_point> warned_at_;
   std::optional<SilenceWatch> silence_;  // from run()
+  RefusalWatch refusals_{kRefusalWarning, std::chrono::minutes(5)};
   std::uint64_t session_serial_ = 0;  // one per base mesh built
   std::optional<std::pair<std::uint64_t, std::uint64_t>> snapshot_of_;  // session serial, vertices applied
   std::string last_snapshot_;

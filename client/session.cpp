@@ -39,7 +39,7 @@ std::string_view to_string(SessionState state) {
   return "unknown";
 }
 
-proto::Error check_announce(const proto::Announce& a, std::size_t buffer_bytes) {
+proto::Error check_announce(const proto::Announce& a) {
   if (a.quant_bits < proto::kMinQuantBits || a.quant_bits > proto::kMaxQuantBits) return Error::bad_quant_bits;
   for (int axis = 0; axis < 3; ++axis) {
     if (!std::isfinite(a.box.min[axis]) || !std::isfinite(a.box.max[axis])) return Error::non_finite;
@@ -58,7 +58,6 @@ proto::Error check_announce(const proto::Announce& a, std::size_t buffer_bytes) 
     return Error::count_out_of_range;
   }
   if (a.base_fragments < 1 || a.base_blob_size < a.base_fragments) return Error::count_out_of_range;
-  if (a.base_blob_size > buffer_bytes) return Error::too_large;
   if (a.j < 1) return Error::count_out_of_range;
   const std::uint64_t least = 1ull + a.base_fragments + a.vertex_packets;  // one B and every chunk
   if (a.packets_per_cycle < least) return Error::count_out_of_range;
@@ -150,8 +149,11 @@ Session::Outcome Session::handle_stranger(std::uint64_t id, const proto::Header&
   if (header.type == proto::PacketType::announce) {
     auto decoded = proto::decode_announce(payload);
     if (!decoded) return {Verdict::invalid, decoded.error()};
-    if (auto error = check_announce(*decoded, options_.buffer_bytes); error != Error::none) {
-      return {Verdict::invalid, error, true};
+    if (auto error = check_announce(*decoded); error != Error::none) return {Verdict::invalid, error, true};
+    // Valid, but this client cannot hold its base mesh while it arrives: --buffer's to fix.
+    if (decoded->base_blob_size > options_.buffer_bytes) {
+      counters_.base_over_buffer = decoded->base_blob_size;
+      return {Verdict::dropped};
     }
     if (header.sequence >= decoded->packets_per_cycle) return {Verdict::invalid, Error::index_out_of_range, true};
     announce = std::move(decoded).value();

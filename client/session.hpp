@@ -91,6 +91,9 @@ struct SessionCounters {
   std::uint64_t announces = 0;
   std::uint64_t sessions = 0;               // sessions adopted
   std::uint64_t blob_failures = 0;          // assembled base blobs that failed CRC or decoding
+  // The base mesh of the last announcement refused because it alone exceeds buffer_bytes
+  // (its ANNOUNCEs count as packets_buffer_dropped); 0 if none was.
+  std::uint64_t base_over_buffer = 0;
   std::array<std::uint64_t, 16> invalid_by_error{};  // indexed by proto::Error
 };
 
@@ -192,6 +195,6 @@ class Session {
 };
 
 // Checks an announcement's counts against each other and the protocol's caps.
-proto::Error check_announce(const proto::Announce& announce, std::size_t buffer_bytes);
+proto::Error check_announce(const proto::Announce& announce);
 
 }  // namespace meshcast::client

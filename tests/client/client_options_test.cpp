@@ -123,6 +123,12 @@ TEST(ClientOptionsTest, BadValuesAreOneLine) {
   EXPECT_EQ(error_of({"--timeout", "0"}), "--timeout must be above 0");
   EXPECT_EQ(error_of({"--rcvbuf", "2G"}), "--rcvbuf is at most 1G");
   EXPECT_EQ(error_of({"--queue-memory", "64k"}), "--queue-memory is at least 1M");
+  EXPECT_EQ(error_of({"--buffer", "63k"}), "--buffer is at least 64k");
+  // An empty value would mean none: no snapshots folder, or no verification.
+  EXPECT_EQ(error_of({"meshcast-client", "--group", "239.255.0.7:5007", "--out", ""}, false),
+            "--out: give a folder for the snapshots");
+  EXPECT_EQ(error_of({"--verify-key", ""}),
+            "--verify-key: give the server's public key file (an empty path would verify nothing)");
   EXPECT_EQ(error_of({"--roi", "sphere:1,2,3,4,"}), "--roi: not a number: \"\"");
   EXPECT_EQ(error_of({"--verify-key", "/nonexistent/key.pub"}).rfind("--verify-key: ", 0), 0u);
   const std::vector<std::vector<std::string>> rejected_by_cli11 = {
@@ -175,6 +181,15 @@ TEST_F(ClientConfigFile, StatusAndMetricsPathsMustBeWritable) {
   EXPECT_EQ(error_of({"--metrics", (dir_ / "no" / "m.prom").string()}),
             "--metrics: no such folder: " + (dir_ / "no").string());
   EXPECT_EQ(parse(with_required({"--status", (dir_ / "s.json").string()})).status_path, (dir_ / "s.json").string());
+  // Each rewrite of one would replace the other.
+  EXPECT_EQ(error_of({"--status", (dir_ / "s.json").string(), "--metrics", (dir_ / "." / "s.json").string()}),
+            "--status and --metrics name the same file: " + (dir_ / "s.json").string());
+}
+
+TEST_F(ClientConfigFile, AnEmptyVerifyKeyIsAnError) {
+  const auto config = write("client.conf", "verify-key = \"\"\n");
+  EXPECT_EQ(error_of({"--config", config}),
+            "--verify-key: give the server's public key file (an empty path would verify nothing)");
 }
 
 TEST_F(ClientConfigFile, AnUnknownKeyIsAnError) {
@@ -204,4 +219,19 @@ TEST_F(ClientStart, AnOutFolderThatCannotBeMadeIsExit2BeforeJoining) {
   EXPECT_EQ(run(file + "/snapshots"), 2);
   EXPECT_EQ(slurp(err), "meshcast-client: --out: cannot create " + file + "/snapshots: Not a directory\n");
   EXPECT_EQ(run(file), 2);
+}
+
+// --check says what a run would do: a relative --out the run would make ("snapshots", as in
+// the README) passes, where it once said "--out:  is not a folder".
+TEST_F(ClientStart, CheckTakesARelativeOutFolderThatARunWouldMake) {
+  const auto out = (dir_ / "stdout.txt").string(), err = (dir_ / "stderr.txt").string();
+  for (const std::string folder : {"snapshots", "new/sub"}) {
+    const std::string command = "cd " + dir_.string() + " && " + std::string(MESHCAST_BIN_DIR) +
+                                "/meshcast-client --group 239.255.0.7:5007 --interface 127.0.0.1 --check --out " +
+                                folder + " >" + out + " 2>" + err;
+    const int status = std::system(command.c_str());
+    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 0) << folder << ": " << slurp(err);
+    EXPECT_NE(slurp(out).find("write .ply snapshots to " + folder), std::string::npos) << slurp(out);
+    EXPECT_FALSE(std::filesystem::exists(dir_ / folder)) << "--check made " << folder;
+  }
 }

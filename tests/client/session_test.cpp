@@ -317,6 +317,21 @@ TEST(SessionTest, EarlyPacketsAreBufferedUpToTheCapThenComeAgain) {
   EXPECT_EQ(session.buffered_bytes(), 0u);
 }
 
+// A buffer smaller than the base mesh can never hold it: its announcements are valid, so they
+// count as over the buffer (not as invalid), and the session says how big the base mesh is.
+TEST(SessionTest, ABaseMeshLargerThanTheBufferIsCountedAsOverTheBuffer) {
+  const auto stream = make_stream(12, 200, 100, 4);
+  const auto b = make_broadcast(stream, 1, 11);
+  SessionOptions options;
+  options.buffer_bytes = b.packets.announce.base_blob_size - 1;
+  Session session(options);
+  for (const auto& d : b.cycle) EXPECT_NE(session.push(d).verdict, Verdict::invalid);
+  EXPECT_EQ(session.state(), SessionState::listening);
+  EXPECT_EQ(session.counters().packets_invalid, 0u);
+  EXPECT_GE(session.counters().packets_buffer_dropped, 1u);
+  EXPECT_EQ(session.counters().base_over_buffer, b.packets.announce.base_blob_size);
+}
+
 TEST(SessionTest, SecondCycleIsAllDuplicates) {
   const auto stream = make_stream(12, 900, 100, 5);
   const auto b = make_broadcast(stream, 3, 13);

@@ -244,8 +244,15 @@ TEST_F(SignedLoopbackTest, ForgerCannotChangeAVerifyingClientsMesh) {
 TEST_F(SignedLoopbackTest, VerifyingClientTakesNothingFromAnUnsignedServer) {
   const std::string group = own_group(2);
   auto srv = server(group, {"--rate", "8M"}, "server");
-  auto cl = client(group, {"--timeout", "6s", "--verify-key", path("server.pub")}, "c");
-  EXPECT_EQ(cl->wait(20s), 3) << text_of(dir_ / "c.log");  // timed out, never got anything
+  // Past 10 s of nothing but refusals the log says why, not only the status file.
+  auto cl = client(group, {"--timeout", "12s", "--verify-key", path("server.pub")}, "c");
+  EXPECT_EQ(cl->wait(30s), 3) << text_of(dir_ / "c.log");  // timed out, never got anything
+  EXPECT_NE(text_of(dir_ / "c.log").find("warning: datagrams come, but no session can be built from them"),
+            std::string::npos)
+      << text_of(dir_ / "c.log");
+  EXPECT_NE(text_of(dir_ / "c.log").find(" unsigned (the server does not sign: give it --sign-key, or drop --verify-key here)"),
+            std::string::npos)
+      << text_of(dir_ / "c.log");
   const auto s = json_of(dir_ / "c.json");
   EXPECT_EQ(s["state"], "listening");
   EXPECT_GT(s["packets_unsigned"].get<std::uint64_t>(), 10u);
