@@ -2,6 +2,7 @@
 
 #include <sys/socket.h>
 
+#include <csignal>
 #include <cstring>
 #include <functional>
 #include <memory>
@@ -43,6 +44,9 @@ int run_client(const ClientOptions& options) {
   // does, with the final snapshot, instead of killing the process unsaved.
   asio::signal_set signals(io, SIGTERM, SIGINT, SIGHUP);
   signals.add(SIGUSR1);
+  // Nor does a stray SIGUSR2 kill it, nor a write to a closed pipe (stderr's reader gone).
+  signals.add(SIGUSR2);
+  std::signal(SIGPIPE, SIG_IGN);
   Signals flags;
   std::function<void()> do_signal;
   do_signal = [&] {
@@ -50,6 +54,8 @@ int run_client(const ClientOptions& options) {
       if (error) return;
       if (number == SIGUSR1) {
         flags.snapshot = true;
+      } else if (number == SIGUSR2) {
+        spdlog::info("signal {} ({}): ignored, SIGUSR1 asks for a snapshot", number, strsignal(number));
       } else {
         spdlog::info("signal {} ({}): writing the final snapshot and stopping", number, strsignal(number));
         flags.stop = true;

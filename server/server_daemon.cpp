@@ -3,6 +3,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,10 @@ std::uint64_t wire_bytes(const Channel& channel) {
   return s.bytes + s.datagrams * overhead;
 }
 
+void log_ignored(int signal) {
+  spdlog::info("signal {} ({}): ignored, the server has no use for it", signal, strsignal(signal));
+}
+
 }  // namespace
 
 ServerDaemon::ServerDaemon(CommandLine command_line, const ServerConfig& config, LosslessCheck check)
@@ -49,6 +54,11 @@ ServerDaemon::ServerDaemon(CommandLine command_line, const ServerConfig& config,
       status_timer_(io_),
       watchdog_timer_(io_),
       metrics_path_(config.metrics_path) {
+  // SIGUSR1 asks a meshcast-client for a snapshot: `pkill -USR1 meshcast` must not kill the
+  // server, nor must a stray SIGUSR2, nor a write to a closed pipe (stderr's reader gone).
+  signals_.add(SIGUSR1);
+  signals_.add(SIGUSR2);
+  std::signal(SIGPIPE, SIG_IGN);
   // Everything that can fail comes before the first log line, so bad input is one line.
   auto broadcasts = prepare_models(config);
   if (stopping_) return;  // run() says so and returns
@@ -101,15 +111,18 @@ std::vector<Broadcast> ServerDaemon::prepare_models(const ServerConfig& config) 
 void ServerDaemon::wait_while_preparing() {
   signals_.async_wait([this](const std::error_code& ec, int signal) {
     if (ec) return;
-    if (signal == SIGHUP) {
-      spdlog::warn("SIGHUP while preparing the models at start-up: ignored");
-      // Not once prepared_: a wait that had completed when it was cancelled still runs
-      // here, and waiting again would keep the start-up's io_.run() from returning.
-      if (!prepared_) wait_while_preparing();
+    if (signal == SIGTERM || signal == SIGINT) {
+      startup_signal_ = signal;
+      stopping_ = true;
       return;
     }
-    startup_signal_ = signal;
-    stopping_ = true;
+    if (signal == SIGHUP)
+      spdlog::warn("SIGHUP while preparing the models at start-up: ignored");
+    else
+      log_ignored(signal);
+    // Not once prepared_: a wait that had completed when it was cancelled still runs
+    // here, and waiting again would keep the start-up's io_.run() from returning.
+    if (!prepared_) wait_while_preparing();
   });
 }
 
@@ -155,12 +168,13 @@ int ServerDaemon::run() {
 void ServerDaemon::do_signal() {
   signals_.async_wait([this](const std::error_code& ec, int signal) {
     if (ec) return;
-    if (signal == SIGHUP) {
-      start_reload();
-      do_signal();
-      return;
+    switch (signal) {
+      case SIGHUP: start_reload(); break;
+      case SIGUSR1:
+      case SIGUSR2: log_ignored(signal); break;
+      default: stop(signal == SIGTERM ? "signal TERM" : "signal INT"); return;
     }
-    stop(signal == SIGTERM ? "signal TERM" : "signal INT");
+    do_signal();
   });
 }
 

@@ -211,6 +211,12 @@ TEST_P(StopSignalLoopbackTest, DuringTheBuildItLeavesAValidFinalSnapshot) {
       status,
       [](const auto& j) { return j["state"] == "building" && j["vertices_received"].template get<int>() > 500; }, 30s);
   ASSERT_EQ(building["state"], "building") << log_of(dir_ / "c.log");
+  // Signals a daemon has no use for do not kill it: SIGUSR1 is the client's snapshot signal,
+  // and `pkill -USR1 meshcast` reaches the server too.
+  for (const int ignored : {SIGUSR1, SIGUSR2, SIGPIPE}) srv->signal(ignored);
+  for (const int ignored : {SIGUSR2, SIGPIPE}) cl->signal(ignored);
+  EXPECT_FALSE(srv->wait(300ms)) << "the server died of it: exit " << srv->wait(0ms).value_or(-1);
+  EXPECT_FALSE(cl->wait(0ms)) << "the client died of it: exit " << cl->wait(0ms).value_or(-1);
   EXPECT_EQ(cl->stop(GetParam()), 0);
   const auto last = read_json(status);
   EXPECT_EQ(last["state"], "building");
