@@ -102,7 +102,11 @@ int run_client(const ClientOptions& options) {
   int exit_code = kExitOk;
   std::thread rebuild([&] {
     try {
-      exit_code = worker.run(start) == Finish::timed_out ? kExitTimeout : kExitOk;
+      switch (worker.run(start)) {
+        case Finish::timed_out: exit_code = kExitTimeout; break;
+        case Finish::unsaved: exit_code = kExitUnsaved; break;
+        default: exit_code = kExitOk; break;
+      }
     } catch (const std::exception& e) {
       spdlog::critical("rebuild thread: {}", e.what());
       exit_code = 1;

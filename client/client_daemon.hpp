@@ -9,6 +9,7 @@ namespace meshcast::client {
 // Exit codes of run().
 constexpr int kExitOk = 0;
 constexpr int kExitTimeout = 3;
+constexpr int kExitUnsaved = 1;  // the final snapshot could not be written
 
 // Joins the group, rebuilds until told to stop (signal, --exit-when, --timeout), writes the
 // final snapshot and status, and returns the exit code.

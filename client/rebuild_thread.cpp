@@ -73,6 +73,10 @@ Finish RebuildThread::run(Clock::time_point start) {
   // On exit, whatever the reason: the last state of the model is on disk.
   if (changed_since_snapshot()) snapshot("exit");
   write_status();
+  if (changed_since_snapshot()) {
+    spdlog::error("exiting without the model's last state on disk: its final snapshot could not be written");
+    return Finish::unsaved;
+  }
   return finish;
 }
 

@@ -30,8 +30,9 @@ struct Signals {
   std::atomic<bool> snapshot{false};
 };
 
-// Why RebuildThread::run returned: told to stop, --exit-when reached, or --timeout.
-enum class Finish { stopped, done, timed_out };
+// Why RebuildThread::run returned: told to stop, --exit-when reached, --timeout, or
+// (whatever the reason) with the model's last state not on disk, its final snapshot failed.
+enum class Finish { stopped, done, timed_out, unsaved };
 
 class RebuildThread {
  public:

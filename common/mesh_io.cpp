@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -217,7 +219,7 @@ bool write_mesh(const Mesh& mesh, const std::string& path, MeshFormat format, st
   if (format == MeshFormat::ply || format == MeshFormat::stl) options += OpenMesh::IO::Options::Binary;
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) {
-    if (error) *error = path + ": cannot open for writing";
+    if (error) *error = path + ": cannot open for writing: " + std::strerror(errno);
     return false;
   }
   // OpenMesh's exporters index vertices by handle, so deleted elements must go first.
@@ -235,6 +237,7 @@ bool write_mesh(const Mesh& mesh, const std::string& path, MeshFormat format, st
     compact->garbage_collection();
   }
   bool ok = false;
+  errno = 0;
   {
     OpenMeshQuiet quiet;
     // Ascii precision 10: dequantized 24-bit positions keep their value.
@@ -242,7 +245,9 @@ bool write_mesh(const Mesh& mesh, const std::string& path, MeshFormat format, st
   }
   out.flush();
   if (!ok || !out) {
-    if (error) *error = path + ": writing the " + extension(format) + " file failed";
+    // A stream that failed has errno from its write (a full disk, say).
+    const std::string why = !out && errno != 0 ? std::string(": ") + std::strerror(errno) : "";
+    if (error) *error = path + ": writing the " + extension(format) + " file failed" + why;
     return false;
   }
   return true;

@@ -366,5 +366,21 @@ TEST_F(StatusFailureLoopbackTest, AFailingRewriteIsLoggedWhenItStartsAndWhenItEn
   EXPECT_TRUE(read_json(status).is_object());
 }
 
+class SnapshotFailureLoopbackTest : public LoopbackFixture {};
+
+// A client that could not write the model's last state exits 1, not 0 as if all were well:
+// here a folder where the latest snapshot goes makes every snapshot fail.
+TEST_F(SnapshotFailureLoopbackTest, AFinalSnapshotThatFailsIsExit1) {
+  fs::create_directories(dir_ / "c" / "fandisk-latest.ply" / "sub");
+  auto srv = server(kData + "/fandisk.off", {"--rate", "8M"});
+  auto cl = client("c", {"--exit-when", "complete", "--timeout", "30s"});
+  EXPECT_EQ(cl->wait(40s), 1) << log_of(dir_ / "c.log");
+  const std::string log = log_of(dir_ / "c.log");
+  EXPECT_NE(log.find("error: snapshot (exit) failed: "), std::string::npos) << log;
+  EXPECT_NE(log.find("error: exiting without the model's last state on disk"), std::string::npos) << log;
+  EXPECT_EQ(read_json(dir_ / "c.json")["state"], "complete");
+  EXPECT_EQ(srv->stop(), 0);
+}
+
 }  // namespace
 }  // namespace meshcast::client

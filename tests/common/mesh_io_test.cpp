@@ -184,9 +184,13 @@ TEST_F(MeshIo, EveryFormatRoundTrips) {
   const auto back = meshcast::geometry::read_mesh(partial);
   ASSERT_TRUE(back.ok()) << back.error;
   EXPECT_EQ(back.mesh.n_faces(), model.mesh.n_faces() - 1);
-  EXPECT_FALSE(
-      meshcast::geometry::write_mesh(model.mesh, (dir_ / "no/such/dir/x.ply").string(), MeshFormat::ply, &error));
-  EXPECT_FALSE(error.empty());
+  // A failure says why: a snapshot that fails again and again must name its cause in the log.
+  const auto nowhere = (dir_ / "no/such/dir/x.ply").string();
+  EXPECT_FALSE(meshcast::geometry::write_mesh(model.mesh, nowhere, MeshFormat::ply, &error));
+  EXPECT_EQ(error, nowhere + ": cannot open for writing: No such file or directory");
+  // /dev/full: every write fails as on a full disk.
+  EXPECT_FALSE(meshcast::geometry::write_mesh(model.mesh, "/dev/full", MeshFormat::ply, &error));
+  EXPECT_EQ(error, "/dev/full: writing the ply file failed: No space left on device");
 }
 
 // OpenMesh's writers announce each file on its log stream ("[OBJWriter] : write file"), which
