@@ -169,23 +169,22 @@ int run(const Options& o) {
   j["packets_lost_estimate"] = k.packets_lost_estimate;
   j["packets_unsigned"] = k.packets_unsigned;
   j["packets_forged"] = k.packets_forged;
-  if (engine) {
-    const auto& s = engine->stats();
-    j["mesh_vertices"] = engine->mesh().n_vertices();
-    j["mesh_faces"] = engine->mesh().n_faces();
-    j["flips"] = s.flips;
-    j["unfolded"] = s.unfolded;
-    j["grid_coarsened"] = s.grid_coarsened;
-    j["coincident"] = s.coincident;
-    j["rejected"] = s.rejected;
-    j["outside_box"] = s.outside_box;
-    j["outside_roi"] = s.outside_roi;
-    j["vertices_over_cap"] = rebuilder.over_cap();
-    j["memory_bytes"] = engine->memory_bytes();
-  }
+  // The same fields whether a base mesh came or not (then all 0), so that scripts need not ask.
+  const client::EngineStats none{};
+  const auto& s = engine ? engine->stats() : none;
+  j["mesh_vertices"] = engine ? engine->mesh().n_vertices() : 0;
+  j["mesh_faces"] = engine ? engine->mesh().n_faces() : 0;
+  j["flips"] = s.flips;
+  j["unfolded"] = s.unfolded;
+  j["grid_coarsened"] = s.grid_coarsened;
+  j["coincident"] = s.coincident;
+  j["rejected"] = s.rejected;
+  j["outside_box"] = s.outside_box;
+  j["outside_roi"] = s.outside_roi;
+  j["vertices_over_cap"] = rebuilder.over_cap();
+  j["memory_bytes"] = engine ? engine->memory_bytes() : 0;
 
-  if (!o.out.empty()) {
-    if (!engine) throw std::runtime_error("no base mesh was received; nothing to write to " + o.out);
+  if (!o.out.empty() && engine) {
     const auto format = geometry::mesh_format_of(o.out);
     std::string error;
     if (!client::write_mesh_atomically(engine->mesh(), o.out, *format, &error)) throw std::runtime_error(error);
@@ -203,6 +202,8 @@ int run(const Options& o) {
     }
   }
   std::cout << j.dump() << std::endl;
+  // The figures are out; the mesh asked for is not.
+  if (!o.out.empty() && !engine) throw std::runtime_error("no base mesh was received; nothing to write to " + o.out);
   return 0;
 }
 

@@ -183,6 +183,20 @@ TEST_F(SimTest, RegionOfInterestAndVertexCapAsTheClient) {
             capped.json["base_vertices"].get<int>() + capped.json["stream_vertices"].get<int>() - 1000);
 }
 
+// Nothing heard: the JSON has the same fields as ever (0 where there is no mesh), and --out,
+// which cannot be written, is exit 1 after it, not a missing report.
+TEST_F(SimTest, NoBaseMeshStillReportsEveryField) {
+  const std::string out = (fs::temp_directory_path() / ("meshcast-sim-none-" + std::to_string(::getpid()) + ".ply"));
+  const auto r = sim(kFandisk + " --loss 1 --out " + out);
+  EXPECT_EQ(r.exit_code, 1);
+  const auto j = nlohmann::json::parse(r.out, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << r.out;
+  EXPECT_EQ(j["state"], "listening");
+  for (const char* field : {"mesh_vertices", "mesh_faces", "flips", "outside_roi", "vertices_over_cap", "memory_bytes"})
+    EXPECT_EQ(j[field], 0) << field;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST_F(SimTest, BadUsageExitsTwo) {
   EXPECT_EQ(sim("").exit_code, 2);
   EXPECT_EQ(sim(kFandisk + " --loss 1.5").exit_code, 2);
