@@ -47,14 +47,16 @@ std::string seconds(std::chrono::microseconds t) {
   return text;
 }
 
-// --check: every option and the config file are parsed by now; this resolves the
-// interface (with a sender socket: nothing is joined or sent) and checks the paths.
+// --check: every option and the config file are parsed by now; this opens the socket as a
+// run would, joining the group for a moment (a sender socket once stood in for it, and its
+// errors spoke of sending, and it failed where a run works: IPv6 on lo), and checks the paths.
 int check(const meshcast::client::ClientOptions& o) {
   using namespace meshcast;
   asio::io_context io;
-  common::SenderOptions interface;
-  interface.interface = o.interface;
-  common::open_sender(io, o.group, interface);
+  common::ReceiverOptions receiver;
+  receiver.interface = o.interface;
+  receiver.source = o.source;
+  common::open_receiver(io, o.group, receiver);
   check_folder("--out", o.out, true);
   std::string line =
       "would join " + client::join_text(o) + ", write ." + geometry::extension(o.format) + " snapshots to " + o.out;

@@ -222,7 +222,17 @@ TEST_F(ClientStart, AnOutFolderThatCannotBeMadeIsExit2BeforeJoining) {
 }
 
 // --check says what a run would do: a relative --out the run would make ("snapshots", as in
-// the README) passes, where it once said "--out:  is not a folder".
+// the README) passes, where it once said "--out:  is not a folder"; and so does an IPv6 group
+// on lo, where its sender socket once failed ("cannot send to [ff15::1]:5007").
+TEST_F(ClientStart, CheckPassesWhereARunWorks) {
+  if (slurp("/proc/sys/net/ipv6/conf/lo/disable_ipv6") != "0\n") GTEST_SKIP() << "no IPv6 on lo here";
+  const auto out = (dir_ / "stdout.txt").string(), err = (dir_ / "stderr.txt").string();
+  const std::string ipv6 = std::string(MESHCAST_BIN_DIR) + "/meshcast-client --group [ff15::7]:5007 --interface lo " +
+                           "--check --out " + (dir_ / "o").string() + " >" + out + " 2>" + err;
+  const int status = std::system(ipv6.c_str());
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 0) << slurp(err);
+}
+
 TEST_F(ClientStart, CheckTakesARelativeOutFolderThatARunWouldMake) {
   const auto out = (dir_ / "stdout.txt").string(), err = (dir_ / "stderr.txt").string();
   for (const std::string folder : {"snapshots", "new/sub"}) {
