@@ -24,8 +24,11 @@ int compare(int argc, char** argv) {
   std::size_t samples = 0;
   app.add_option("MESH", mesh_path, "mesh to measure (.off .obj .ply .stl)")->required()->type_name("");
   app.add_option("REFERENCE", reference_path, "reference mesh")->required()->type_name("");
-  app.add_option("--samples", samples, "surface samples per direction (default 0: from the face counts)")
-      ->check(common::not_negative())
+  // 100M face samples take minutes; more would take hours, which no one asks for on purpose.
+  app.add_option("--samples", samples,
+                 "face samples per direction, about (every vertex is sampled too; default 0: 4 x the larger face "
+                 "count, clamped to 50k..1M; at most 100M)")
+      ->check(common::unlabelled(CLI::Range(std::size_t{0}, std::size_t{100'000'000})))
       ->type_name("N");
   if (!common::parse_or_help<std::invalid_argument>(app, argc, argv)) return 0;
   const auto mesh = geometry::read_mesh(mesh_path);

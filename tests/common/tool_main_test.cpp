@@ -130,6 +130,15 @@ TEST_F(ToolCommandLine, HelpAndVersionExit0AndAnUnknownOptionExits2WithOneLine) 
   }
 }
 
+// A sample count that would run for hours is refused, not started.
+TEST_F(ToolCommandLine, CompareRefusesSampleCountsBeyondItsBound) {
+  const std::string model = std::string(MESHCAST_TEST_DATA) + "/tetrahedron.off";
+  std::string out, err;
+  EXPECT_EQ(run("meshcast-compare " + model + " " + model + " --samples 99999999999", &out, &err), 2) << err;
+  EXPECT_EQ(err, "meshcast-compare: --samples: Value 99999999999 not in range 0 to 100000000\n");
+  EXPECT_EQ(run("meshcast-compare " + model + " " + model + " --samples 100", &out, &err), 0) << err;
+}
+
 // Each option's value as the tool names it: CLI11 adds its own words to the option column
 // unless told not to, a validator's description ("--rcvbuf SIZE:SIZE", "--queue N:UINT in
 // [1 - 16777216]") or a type for an unnamed value ("MESH TEXT").
