@@ -40,6 +40,15 @@ inline std::string config_error_message(const std::string& what) {
   return "--config: unknown option '" + key + "'";
 }
 
+// CLI11's words for an option given twice ("--out: At Most 1 required but received 2", on the
+// command line or as a repeated key of a config file), in the tools' words; any other as it is.
+inline std::string option_error_message(const std::string& what) {
+  const std::string twice = ": At Most 1 required but received ";
+  const auto at = what.find(twice);
+  if (at == std::string::npos) return what;
+  return what.substr(0, at) + ": given more than once (it takes one value)";
+}
+
 // The tool's name as it was called: argv[0] without its folder.
 inline std::string tool_name(const char* argv0) {
   const std::string path = argv0 != nullptr ? argv0 : "meshcast";
@@ -63,7 +72,7 @@ bool parse_or_help(CLI::App& app, int argc, const char* const* argv) {
   } catch (const CLI::ConfigError& e) {
     throw Error(config_error_message(e.what()));
   } catch (const CLI::ParseError& e) {
-    throw Error(e.what());
+    throw Error(option_error_message(e.what()));
   }
   return true;
 }

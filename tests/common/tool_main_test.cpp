@@ -62,6 +62,13 @@ TEST(ParseOrHelp, HelpPrintsAndStopsABadOptionThrows) {
   const char* good[] = {"tool", "--n", "4"};
   EXPECT_TRUE(parse_or_help<BadUsage>(app, 3, good));
   EXPECT_EQ(n, 4);
+  const char* twice[] = {"tool", "--n", "4", "--n", "5"};
+  try {
+    parse_or_help<BadUsage>(app, 5, twice);
+    ADD_FAILURE() << "--n twice was taken";
+  } catch (const BadUsage& e) {
+    EXPECT_STREQ(e.what(), "--n: given more than once (it takes one value)");
+  }
 }
 
 TEST(VersionLine, NamesTheToolTheReleaseAndTheProtocol) {
@@ -93,6 +100,7 @@ TEST_F(ConfigFile, TakesOnlyTheToolsOptions) {
   EXPECT_EQ(parse(write("section.ini", "[extra]\nn = 4\n")),
             "--config: no section [extra] here: the options go at the top");
   EXPECT_EQ(parse(write("value.toml", "n = four\n")), "Could not convert: --n = four");
+  EXPECT_EQ(parse(write("twice.toml", "n = 4\nn = 5\n")), "--n: given more than once (it takes one value)");
 }
 
 // Runs a built tool through the shell (`shell_prefix` first: a ulimit, say) in the test's folder;
