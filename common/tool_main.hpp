@@ -4,10 +4,13 @@
 // "terminate called" (exit 134) when memory ran out.
 #pragma once
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -20,12 +23,26 @@ namespace meshcast::common {
 constexpr int kExitFatal = 1;
 constexpr int kExitUsage = 2;
 
+// CLI11's TOML reader, with keys spelt either way (snapshot_every = snapshot-every), as
+// meshcast-server's own reader takes them, and a byte order mark that an editor put first skipped.
+class ConfigKeysEitherWay : public CLI::ConfigTOML {
+ public:
+  std::vector<CLI::ConfigItem> from_config(std::istream& input) const override {
+    auto items = CLI::ConfigTOML::from_config(input);
+    static const std::string bom = "\xEF\xBB\xBF";
+    if (!items.empty() && items.front().name.rfind(bom, 0) == 0) items.front().name.erase(0, bom.size());
+    for (auto& item : items) std::replace(item.name.begin(), item.name.end(), '_', '-');
+    return items;
+  }
+};
+
 // --config FILE: options from a TOML or INI file, keys as the long options. A key the tool
 // does not know is an error there as on the command line, so that a typo in a config file
 // does not pass unnoticed (CLI11 ignores such keys by default).
 inline void add_config_option(CLI::App& app) {
   app.set_config("--config", "", "read options from this file (TOML or INI: key = value, keys as the long options)")
       ->type_name("FILE");
+  app.config_formatter(std::make_shared<ConfigKeysEitherWay>());
   app.allow_config_extras(CLI::config_extras_mode::error);
 }
 

@@ -84,8 +84,9 @@ using ConfigFile = meshcast::testing::TempDirTest;
 TEST_F(ConfigFile, TakesOnlyTheToolsOptions) {
   const auto parse = [&](const std::string& config) {
     CLI::App app{"test tool", "tool"};
-    int n = 0;
+    int n = 0, most = 0;
     app.add_option("--n", n, "a number");
+    app.add_option("--most-n", most, "another");
     meshcast::common::add_config_option(app);
     const char* argv[] = {"tool", "--config", config.c_str()};
     try {
@@ -93,8 +94,11 @@ TEST_F(ConfigFile, TakesOnlyTheToolsOptions) {
     } catch (const BadUsage& e) {
       return std::string(e.what());
     }
-    return "n = " + std::to_string(n);
+    return "n = " + std::to_string(n) + (most ? ", most-n = " + std::to_string(most) : "");
   };
+  // Keys spelt with '_' as meshcast-server's reader takes them, and an editor's byte order mark.
+  EXPECT_EQ(parse(write("underscore.toml", "most_n = 7\nn = 4\n")), "n = 4, most-n = 7");
+  EXPECT_EQ(parse(write("bom.toml", "\xEF\xBB\xBFn = 4\n")), "n = 4");
   EXPECT_EQ(parse(write("good.toml", "n = 4\n")), "n = 4");
   EXPECT_EQ(parse(write("typo.toml", "n = 4\nnn = 5\n")), "--config: unknown option 'nn'");
   EXPECT_EQ(parse(write("section.ini", "[extra]\nn = 4\n")),
