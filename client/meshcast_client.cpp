@@ -64,6 +64,9 @@ int check(const meshcast::client::ClientOptions& o) {
   if (!o.status_path.empty()) line += ", status to " + o.status_path;
   if (!o.metrics_path.empty()) line += ", metrics to " + o.metrics_path;
   if (o.roi) line += ", refining only inside the region of interest";
+  if (o.verify_key)
+    line += ", accepting only datagrams signed with " + o.verify_key_path + " (fingerprint " +
+            common::fingerprint(*o.verify_key) + ")";
   if (o.exit_when != client::ExitWhen::never)
     line += std::string(", exit once ") +
             (o.exit_when == client::ExitWhen::base ? "the base mesh is in" : "the model is complete");

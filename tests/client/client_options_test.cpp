@@ -233,6 +233,22 @@ TEST_F(ClientStart, CheckPassesWhereARunWorks) {
   EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 0) << slurp(err);
 }
 
+// Whether the client verifies is part of what it would do: the check line says so, with
+// the key's fingerprint (the one the server logs), so that a wrong key shows before a run.
+TEST_F(ClientStart, CheckSaysWhichKeyItVerifiesWith) {
+  const auto key = meshcast::common::SigningKey::generate();
+  meshcast::common::save_key_pair(key, (dir_ / "k").string(), (dir_ / "k.pub").string(), false);
+  const auto out = (dir_ / "stdout.txt").string();
+  const std::string command = std::string(MESHCAST_BIN_DIR) +
+                              "/meshcast-client --group 239.255.0.7:5007 --interface 127.0.0.1 --check --out " +
+                              (dir_ / "o").string() + " --verify-key " + (dir_ / "k.pub").string() + " >" + out;
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  EXPECT_NE(slurp(out).find(", accepting only datagrams signed with " + (dir_ / "k.pub").string() + " (fingerprint " +
+                            meshcast::common::fingerprint(key.public_key()) + ")"),
+            std::string::npos)
+      << slurp(out);
+}
+
 TEST_F(ClientStart, CheckTakesARelativeOutFolderThatARunWouldMake) {
   const auto out = (dir_ / "stdout.txt").string(), err = (dir_ / "stderr.txt").string();
   for (const std::string folder : {"snapshots", "new/sub"}) {
