@@ -27,10 +27,10 @@ std::string causes(const SessionCounters& now, const SessionCounters& before) {
           : std::string("over --buffer (raise --buffer)"));
   const std::uint64_t invalid = now.packets_invalid - before.packets_invalid;
   if (invalid > 0) {
+    auto since = [&](std::size_t e) { return now.invalid_by_error[e] - before.invalid_by_error[e]; };
     std::size_t most = 0;
     for (std::size_t e = 1; e < now.invalid_by_error.size(); ++e)
-      if (now.invalid_by_error[e] - before.invalid_by_error[e] > now.invalid_by_error[most] - before.invalid_by_error[most])
-        most = e;
+      if (since(e) > since(most)) most = e;
     const auto error = static_cast<proto::Error>(most);
     const char* hint = error == proto::Error::bad_version ? ": a server of another meshcast version?"
                        : error == proto::Error::bad_magic ? ": another application's datagrams on the group?"

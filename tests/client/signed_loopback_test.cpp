@@ -250,8 +250,9 @@ TEST_F(SignedLoopbackTest, VerifyingClientTakesNothingFromAnUnsignedServer) {
   EXPECT_NE(text_of(dir_ / "c.log").find("warning: datagrams come, but no session can be built from them"),
             std::string::npos)
       << text_of(dir_ / "c.log");
-  EXPECT_NE(text_of(dir_ / "c.log").find(" unsigned (the server does not sign: give it --sign-key, or drop --verify-key here)"),
-            std::string::npos)
+  EXPECT_NE(
+      text_of(dir_ / "c.log").find(" unsigned (the server does not sign: give it --sign-key, or drop --verify-key here)"),
+      std::string::npos)
       << text_of(dir_ / "c.log");
   const auto s = json_of(dir_ / "c.json");
   EXPECT_EQ(s["state"], "listening");

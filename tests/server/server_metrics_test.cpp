@@ -41,7 +41,8 @@ TEST(ServerMetrics, OneFamilyPerQuantityAndOneSamplePerChannel) {
         "meshcast_server_cycle_seconds{channel=\"west\"} 2\n",
         "meshcast_server_updated_timestamp_seconds 1700000000.5\n"})
     EXPECT_NE(text.find(line), std::string::npos) << line << text;
-  const std::string build = "meshcast_server_build_info{version=\"" + std::string(common::release()) + "\",protocol=\"1\"} 1\n";
+  const std::string build =
+      "meshcast_server_build_info{version=\"" + std::string(common::release()) + "\",protocol=\"1\"} 1\n";
   EXPECT_EQ(count(text, build), 1u) << text;
   // A family's samples follow its TYPE line, before the next family.
   const auto type = text.find("# TYPE meshcast_server_cycles_total");
