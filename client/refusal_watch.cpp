@@ -59,7 +59,7 @@ std::optional<std::string> RefusalWatch::update(SessionState state, const Sessio
     return std::nullopt;
   }
   if (!new_refusals || now - *since_ < after_ || (warned_at_ && now - *warned_at_ < every_)) return std::nullopt;
-  std::string line = fmt::format("datagrams come, but no session can be built from them ({:.0f} s listening): {}",
+  std::string line = fmt::format("datagrams come, but no session can be built from them (for {:.0f} s): {}",
                                  std::chrono::duration<double>(now - *since_).count(), causes(counters, counted_));
   counted_ = counters;
   warned_at_ = now;
