@@ -28,6 +28,13 @@ using namespace meshcast;
 
 constexpr const char* kTool = "meshcast-prep";
 
+// Whether writing `out` would replace `in`, however the two are spelt. An `out` that does not
+// exist yet is no file's: not the input, if that exists, and if not, reading it says so.
+bool same_file(const std::string& in, const std::string& out) {
+  std::error_code ec;
+  return std::filesystem::exists(out, ec) && std::filesystem::equivalent(in, out, ec);
+}
+
 int inspect(const std::string& path) {
   const auto load = common::read_stream_file(path);
   if (!load.ok()) throw std::invalid_argument(path + ": " + load.error);
@@ -99,6 +106,11 @@ int prep(int argc, char** argv) {
   }
   if (mesh_path.empty()) throw std::invalid_argument("missing MESH (see --help)");
   if (out_path.empty()) throw std::invalid_argument("missing -o OUT.mcs (see --help)");
+  if (same_file(mesh_path, out_path))
+    throw std::invalid_argument("--output " + out_path + " is the input " + mesh_path + ": it would be overwritten");
+  // meshcast-server and meshcast-sim tell a stream file from a mesh by its extension alone.
+  if (geometry::mesh_format_of(out_path))
+    throw std::invalid_argument("--output: " + out_path + " names a mesh format; stream files end in .mcs");
 
   auto loaded = geometry::read_mesh(mesh_path);
   if (!loaded.ok()) throw std::invalid_argument(loaded.error);

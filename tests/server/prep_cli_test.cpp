@@ -13,6 +13,7 @@
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -101,6 +102,29 @@ TEST_F(PrepCli, BadUsageExits2) {
   EXPECT_EQ(help.code, 0);
   EXPECT_NE(help.out.find("--base-faces"), std::string::npos);
   EXPECT_NE(help.out.find("--rebuild-tolerance"), std::string::npos);
+}
+
+// A stream file never replaces the input mesh, however the two paths are spelt, nor takes a
+// mesh format's name, under which meshcast-server and meshcast-sim would read it as a mesh.
+TEST_F(PrepCli, RefusesAnOutputThatIsTheInputOrNamesAMeshFormat) {
+  const auto input = (dir_ / "t.off").string();
+  fs::copy_file(std::string(MESHCAST_TEST_DATA) + "/tetrahedron.off", input);
+  const std::string mesh = slurp(input);
+  fs::create_directory_symlink(dir_, dir_ / "here");
+  for (const auto& out : {input, (dir_ / "." / "t.off").string(), (dir_ / "here" / "t.off").string()}) {
+    const auto run = prep(input + " -o " + out);
+    EXPECT_EQ(run.code, 2) << out;
+    EXPECT_EQ(run.err, "meshcast-prep: --output " + out + " is the input " + input + ": it would be overwritten\n");
+    EXPECT_EQ(slurp(input), mesh) << out;
+  }
+  for (const char* name : {"out.off", "OUT.PLY", "out.obj", "out.stl"}) {
+    const auto out = (dir_ / name).string();
+    const auto run = prep(input + " -o " + out);
+    EXPECT_EQ(run.code, 2) << name;
+    EXPECT_EQ(run.err, "meshcast-prep: --output: " + out + " names a mesh format; stream files end in .mcs\n");
+  }
+  EXPECT_EQ(names(), (std::vector<std::string>{"here", "t.off"}));
+  EXPECT_EQ(slurp(input), mesh);
 }
 
 // The summary tells what the check on the decomposition did; --rebuild-tolerance 0 skips it.
