@@ -11,6 +11,11 @@
 
 namespace {
 
+// "" would name no file, and its temporaries (".tmp-PID", ".pub.tmp-PID") would land in the folder.
+CLI::Validator file_name() {
+  return CLI::Validator([](std::string& path) { return path.empty() ? "an empty file name" : std::string(); }, "");
+}
+
 int keygen(int argc, char** argv) {
   CLI::App app{"meshcast-keygen: writes an Ed25519 key pair for signed broadcasts: the secret key for "
                "meshcast-server --sign-key (mode 0600) and the public key for meshcast-client --verify-key (0644)",
@@ -19,8 +24,10 @@ int keygen(int argc, char** argv) {
   bool force = false;
   app.add_option("--secret", secret_path, "secret key file to write (keep it on the server only)")
       ->required()
+      ->check(file_name())
       ->type_name("FILE");
   app.add_option("--public", public_path, "public key file to write (default: the secret's name + .pub)")
+      ->check(file_name())
       ->type_name("FILE");
   app.add_flag("--force", force, "replace existing key files");
   if (!meshcast::common::parse_or_help<std::invalid_argument>(app, argc, argv)) return 0;

@@ -222,7 +222,12 @@ void save_key_pair(const SigningKey& key, const std::string& secret_path, const 
           (saved == EEXIST ? std::string("it exists (give --force to replace it)") : std::strerror(saved)));
     }
   };
-  publish(secret_temp, secret_path);
+  try {
+    publish(secret_temp, secret_path);
+  } catch (...) {
+    ::unlink(public_temp.c_str());
+    throw;
+  }
   try {
     publish(public_temp, public_path);
   } catch (...) {

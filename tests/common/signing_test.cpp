@@ -5,10 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
 
 #include "proto/crc32c.hpp"
 #include "proto/datagram.hpp"
@@ -155,6 +160,37 @@ TEST_F(KeyFileTest, RefusesToOverwriteWithoutForce) {
   EXPECT_EQ(mode_of(path("k")), 0600u);
   EXPECT_THROW(save_key_pair(second, path("same"), path("same"), false), KeyFileError);
   EXPECT_THROW(save_key_pair(second, path("no/such/dir"), path("x.pub"), false), KeyFileError);
+}
+
+// A key file that cannot be put in place (here a folder of that name, replaced with --force)
+// leaves nothing behind: neither the other file's temporary nor half a pair.
+TEST_F(KeyFileTest, AFailedWriteLeavesNoFileBehind) {
+  fs::create_directories(path("folder"));
+  EXPECT_THROW(save_key_pair(SigningKey::generate(), path("folder"), path("k.pub"), true), KeyFileError);
+  EXPECT_THROW(save_key_pair(SigningKey::generate(), path("k"), path("folder"), true), KeyFileError);
+  std::vector<std::string> left;
+  for (const auto& entry : fs::recursive_directory_iterator(dir_)) left.push_back(entry.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"folder"});
+}
+
+// meshcast-keygen takes no empty file name: --secret '' left ".pub.tmp-PID" in the folder it ran
+// in ("cannot write : No such file or directory"), and --public '' quietly wrote k.pub.
+TEST_F(KeyFileTest, KeygenRefusesAnEmptyFileName) {
+  const std::string err = dir_.string() + ".err";
+  const struct {
+    std::string args, option;
+  } cases[] = {{"--secret ''", "--secret"}, {"--secret k --public ''", "--public"}};
+  for (const auto& c : cases) {
+    const std::string command =
+        "cd " + dir_.string() + " && " + MESHCAST_BIN_DIR + "/meshcast-keygen " + c.args + " 2>" + err;
+    const int status = std::system(command.c_str());
+    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 2) << c.args;
+    std::ifstream in(err);
+    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    EXPECT_EQ(text, "meshcast-keygen: " + c.option + ": an empty file name\n") << c.args;
+    EXPECT_TRUE(fs::is_empty(dir_)) << c.args;
+  }
+  fs::remove(err);
 }
 
 TEST_F(KeyFileTest, BadFilesAreOneClearError) {
