@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <charconv>
 #include <fstream>
+#include <iterator>
 #include <set>
+#include <sstream>
+#include <string_view>
 
 #include <CLI/CLI.hpp>
 
@@ -52,6 +55,31 @@ bool parse_bool(const std::string& raw, bool* out) {
 std::string get(const Settings& s, const std::string& key) {
   auto it = s.find(key);
   return it == s.end() ? std::string() : it->second;
+}
+
+// The file's [section] lines, checked here because CLI11 neither numbers lines nor minds
+// these: a second [one] merged into the first (two channels became one, the second's keys
+// winning), and it skips "[]", whose keys then went to the section before or the top level.
+void check_sections(const std::string& text, const std::string& path) {
+  std::map<std::string, std::size_t> first_line;
+  geometry::text::Lines lines(text);
+  const auto space = [](char c) { return c == ' ' || (c >= '\t' && c <= '\r'); };
+  for (std::string_view line; lines.next(&line);) {
+    while (!line.empty() && space(line.front())) line.remove_prefix(1);
+    while (!line.empty() && space(line.back())) line.remove_suffix(1);
+    if (line.size() < 2 || line.front() != '[' || line.back() != ']') continue;
+    std::string_view name = line.substr(1, line.size() - 2);
+    if (name.size() >= 2 && name.front() == '[' && name.back() == ']')
+      name = name.substr(1, name.size() - 2);  // TOML's [[name]], one section to CLI11 as to us
+    const std::string at = "config file " + path + ", line " + std::to_string(lines.number()) + ": ";
+    if (std::all_of(name.begin(), name.end(), space))
+      throw ConfigError(at + "an empty section name " + std::string(line));
+    if (geometry::text::lower(name) == "default") continue;  // CLI11's name for the top level
+    const auto [first, fresh] = first_line.emplace(std::string(name), lines.number());
+    if (!fresh)
+      throw ConfigError(at + "a second " + std::string(line) + " (the first is at line " +
+                        std::to_string(first->second) + "; one section per channel)");
+  }
 }
 
 }  // namespace
@@ -214,8 +242,11 @@ ServerConfig resolve_config(const CommandLine& command_line) {
   Settings file_top;
   std::vector<std::pair<std::string, Settings>> sections;
   if (!command_line.config_path.empty()) {
-    std::ifstream in(command_line.config_path);
-    if (!in) throw ConfigError("cannot read config file " + command_line.config_path);
+    std::ifstream file(command_line.config_path);
+    if (!file) throw ConfigError("cannot read config file " + command_line.config_path);
+    std::string text{std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>()};
+    check_sections(text, command_line.config_path);
+    std::istringstream in(text);
     std::vector<CLI::ConfigItem> items;
     try {
       items = CLI::ConfigTOML().from_config(in);

@@ -148,6 +148,34 @@ TEST(ServerConfigTest, BadValuesAreOneLineErrors) {
   std::filesystem::remove(twice);
 }
 
+// A section given twice was merged into one channel (the second's keys winning), and "[]" was
+// skipped (its keys went to the section before it, or to the top level): both are errors, on
+// their line. A second [default] is the top level again, as CLI11 takes it.
+TEST(ServerConfigTest, ASectionTwiceOrWithoutANameIsAnErrorOnItsLine) {
+  const std::string one = "model = a.mcs\ngroup = \"239.255.0.1:5000\"\n";
+  const std::string two = "model = b.mcs\ngroup = \"239.255.0.2:5000\"\n";
+  const auto twice = config_file("rate = 1M\n[one]\n" + one + "[two]\n" + two + "[one]\nrate = 2M\n");
+  EXPECT_EQ(error_of({"--config", twice}),
+            "config file " + twice + ", line 8: a second [one] (the first is at line 2; one section per channel)");
+  const auto tables = config_file("[[one]]\n" + one + "\n  [[one]]  \r\n" + two);
+  EXPECT_EQ(error_of({"--config", tables}),
+            "config file " + tables + ", line 5: a second [[one]] (the first is at line 1; one section per channel)");
+  for (const std::string unnamed : {"[]", "[ ]", "[[]]"}) {
+    const auto after = config_file("[one]\n" + one + unnamed + "\n" + two);
+    EXPECT_EQ(error_of({"--config", after}), "config file " + after + ", line 4: an empty section name " + unnamed);
+    const auto first = config_file(unnamed + "\n" + two);
+    EXPECT_EQ(error_of({"--config", first}), "config file " + first + ", line 1: an empty section name " + unnamed);
+    std::filesystem::remove(after);
+    std::filesystem::remove(first);
+  }
+  const auto top_again = config_file("[default]\nrate = 1M\n[one]\n" + one + "[default]\nttl = 2\n[two]\n" + two);
+  const auto config = resolve_config(parse({"--config", top_again}));
+  ASSERT_EQ(config.channels.size(), 2u);
+  EXPECT_EQ(config.channels[1].sender.ttl, 2);
+  EXPECT_EQ(config.channels[1].rate_bps, 1'000'000u);
+  for (const auto& path : {twice, tables, top_again}) std::filesystem::remove(path);
+}
+
 // --metrics belongs to the process, as --log-level does: the top level, or the command line.
 TEST(ServerConfigTest, MetricsBelongsToTheProcessAndMustBeWritable) {
   const auto metrics = (std::filesystem::temp_directory_path() / "meshcast-server-test.prom").string();
