@@ -245,6 +245,8 @@ ServerConfig resolve_config(const CommandLine& command_line) {
     std::ifstream file(command_line.config_path);
     if (!file) throw ConfigError("cannot read config file " + command_line.config_path);
     std::string text{std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>()};
+    // The UTF-8 byte-order mark some editors write: CLI11 read it into the first key ("\ufeffmodel").
+    if (text.starts_with("\xEF\xBB\xBF")) text.erase(0, 3);
     check_sections(text, command_line.config_path);
     std::istringstream in(text);
     std::vector<CLI::ConfigItem> items;

@@ -176,6 +176,17 @@ TEST(ServerConfigTest, ASectionTwiceOrWithoutANameIsAnErrorOnItsLine) {
   for (const auto& path : {twice, tables, top_again}) std::filesystem::remove(path);
 }
 
+// A UTF-8 byte-order mark, which some editors write at the start, is not part of the first key
+// (it was "unknown option '\ufeffmodel'") nor of the first section.
+TEST(ServerConfigTest, AByteOrderMarkIsSkipped) {
+  const auto top = config_file("\xEF\xBB\xBFmodel = m.mcs\ngroup = \"239.255.0.1:5000\"\n");
+  EXPECT_EQ(resolve_config(parse({"--config", top})).channels.at(0).model, "m.mcs");
+  const auto section = config_file("\xEF\xBB\xBF[a]\nmodel = m.mcs\ngroup = \"239.255.0.1:5000\"\n");
+  EXPECT_EQ(resolve_config(parse({"--config", section})).channels.at(0).name, "a");
+  std::filesystem::remove(top);
+  std::filesystem::remove(section);
+}
+
 // --metrics belongs to the process, as --log-level does: the top level, or the command line.
 TEST(ServerConfigTest, MetricsBelongsToTheProcessAndMustBeWritable) {
   const auto metrics = (std::filesystem::temp_directory_path() / "meshcast-server-test.prom").string();
