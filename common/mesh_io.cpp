@@ -95,11 +95,13 @@ std::string parse(MeshFormat format, std::string_view bytes, PolygonSoup* soup) 
 // every figure measured so far was measured on floats.
 std::string build(PolygonSoup& soup, MeshLoad* load) {
   const std::size_t n = soup.points.size();
+  // Vertices and faces as the file numbers them: OBJ users count from 1.
+  const auto number = [&](std::int64_t i) { return std::to_string(i + soup.first_number); };
   for (std::size_t v = 0; v < n; ++v) {
     auto& p = soup.points[v];
     p = Point(OpenMesh::Vec3f(p));
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
-      return "vertex " + std::to_string(v) + " has a non-finite coordinate";
+      return "vertex " + number(static_cast<std::int64_t>(v)) + " has a non-finite coordinate";
   }
   if (soup.sizes.empty()) return "no faces (not a surface mesh)";
   std::vector<std::array<std::uint32_t, 3>> triangles;
@@ -111,8 +113,8 @@ std::string build(PolygonSoup& soup, MeshLoad* load) {
     start += soup.sizes[f];
     for (const std::int64_t i : polygon)
       if (i < 0 || static_cast<std::uint64_t>(i) >= n)
-        return "face " + std::to_string(f) + " references vertex " + std::to_string(i) + " but the file has " +
-               plural(n, "vertex");
+        return "face " + number(static_cast<std::int64_t>(f)) + " references vertex " + number(i) +
+               " but the file has " + plural(n, "vertex");
     if (repeats_a_corner(polygon, scratch)) {
       ++load->dropped_degenerate;
       continue;

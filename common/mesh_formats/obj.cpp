@@ -13,6 +13,7 @@ std::string read_obj(std::string_view bytes, PolygonSoup* soup) {
   std::vector<std::int64_t> polygon;
   std::vector<std::string_view> toks;
   auto at = [&] { return "line " + std::to_string(in.number()) + ": "; };
+  soup->first_number = 1;
   while (in.next(&line)) {
     text::split_tokens(line, '#', &toks);
     if (toks.empty()) continue;
@@ -28,8 +29,13 @@ std::string read_obj(std::string_view bytes, PolygonSoup* soup) {
         std::int64_t index = 0;
         if (!text::parse(toks[i].substr(0, toks[i].find('/')), &index) || index == 0)
           return at() + "face has a bad vertex index '" + std::string(toks[i]) + "'";
-        // 1-based; -1 is the vertex defined last. Out of range stays out of range for mesh_io.
-        polygon.push_back(index > 0 ? index - 1 : static_cast<std::int64_t>(soup->points.size()) + index);
+        // 1-based; -1 is the vertex defined last. Past the end stays out of range for mesh_io, which
+        // names it in the file's numbers; before the first is caught here, where -N is still known.
+        const auto defined = static_cast<std::int64_t>(soup->points.size());
+        if (index < -defined)
+          return at() + "face references vertex " + std::string(toks[i]) + " but only " + std::to_string(defined) +
+                 " vertices come before it";
+        polygon.push_back(index > 0 ? index - 1 : defined + index);
       }
       soup->add_polygon(polygon);
     }

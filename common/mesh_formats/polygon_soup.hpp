@@ -19,6 +19,8 @@ struct PolygonSoup {
   std::vector<Point> points;
   std::vector<std::uint32_t> sizes;   // corners per polygon, in order
   std::vector<std::int64_t> corners;  // every polygon's corners, one run after another
+  // The number the file gives its first vertex and face, for messages: 1 in OBJ, 0 in OFF and PLY.
+  std::int64_t first_number = 0;
   void add_polygon(const std::vector<std::int64_t>& polygon) {
     sizes.push_back(static_cast<std::uint32_t>(polygon.size()));
     corners.insert(corners.end(), polygon.begin(), polygon.end());

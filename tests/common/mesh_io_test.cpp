@@ -98,7 +98,26 @@ TEST_F(MeshIo, RejectsOutOfRangeIndex) {
   const auto load = meshcast::geometry::read_mesh(
       write("range.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 7\n"));
   EXPECT_FALSE(load.ok());
-  EXPECT_NE(load.error.find("references vertex 7"), std::string::npos) << load.error;
+  EXPECT_NE(load.error.find(": face 1 references vertex 7 but the file has 4 vertices"), std::string::npos)
+      << load.error;
+}
+
+// Each file's own numbers: OFF and PLY count vertices and faces from 0, OBJ from 1 (it said
+// "face 1 references vertex 8" of the second face's 9 before), and back from -1.
+TEST_F(MeshIo, NamesVerticesAndFacesAsTheFileNumbersThem) {
+  const std::string vertices = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  const auto past = meshcast::geometry::read_mesh(write("past.obj", vertices + "f 1 2 3\nf 1 2 9\n"));
+  EXPECT_EQ(past.error, (dir_ / "past.obj").string() + ": face 2 references vertex 9 but the file has 3 vertices");
+  const auto before = meshcast::geometry::read_mesh(write("before.obj", vertices + "f 1 2 3\nf -4 1 2\n"));
+  EXPECT_EQ(before.error,
+            (dir_ / "before.obj").string() + ": line 5: face references vertex -4 but only 3 vertices come before it");
+  const auto nan = meshcast::geometry::read_mesh(write("nan.obj", "v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n"));
+  EXPECT_EQ(nan.error, (dir_ / "nan.obj").string() + ": vertex 2 has a non-finite coordinate");
+  const auto ply = meshcast::geometry::read_mesh(
+      write("range.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                         "property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n"
+                         "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 3\n"));
+  EXPECT_EQ(ply.error, (dir_ / "range.ply").string() + ": face 1 references vertex 3 but the file has 3 vertices");
 }
 
 TEST_F(MeshIo, RejectsNonFiniteCoordinates) {
