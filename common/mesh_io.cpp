@@ -154,7 +154,7 @@ std::string build(PolygonSoup& soup, MeshLoad* load) {
   }
   if (non_manifold > 0)
     return plural(non_manifold, "face") + is_are(non_manifold) +
-           " non-manifold (an edge with more than two faces, or inconsistent orientation); the reader had to drop them";
+           " non-manifold (an edge with more than two faces, or inconsistent orientation), so the mesh is refused";
   if (load->mesh.n_faces() == 0) return "no triangle with non-zero area";
   load->mesh.update_face_normals();
   return {};

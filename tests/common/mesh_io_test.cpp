@@ -137,7 +137,10 @@ TEST_F(MeshIo, RejectsNonManifoldFaces) {
   const auto load = meshcast::geometry::read_mesh(
       write("fin.off", "OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0 0 1\n3 0 1 2\n3 1 0 3\n3 0 1 4\n"));
   EXPECT_FALSE(load.ok());
-  EXPECT_NE(load.error.find("1 face is non-manifold"), std::string::npos) << load.error;
+  // The reader refuses the file: it used to say it "had to drop them", as if it went on without.
+  EXPECT_EQ(load.error, (dir_ / "fin.off").string() +
+                            ": 1 face is non-manifold (an edge with more than two faces, or inconsistent "
+                            "orientation), so the mesh is refused");
 }
 
 TEST_F(MeshIo, RejectsEmptyAndUnknown) {
