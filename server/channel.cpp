@@ -36,7 +36,7 @@ proto::Stream load_stream(const ChannelConfig& config, std::string* origin, cons
   }
   const auto started = std::chrono::steady_clock::now();
   auto load = geometry::read_mesh(path);
-  if (!load.ok()) throw ConfigError("cannot read model " + path + ": " + load.error);
+  if (!load.ok()) throw ConfigError("cannot read model " + load.error);  // which starts with the path
   DecomposeOptions options;
   options.base_faces = config.base_faces;
   options.quant_bits = config.quant_bits;
