@@ -259,7 +259,7 @@ int main(int argc, char** argv) {
       ->check(common::rate_validator())
       ->type_name("RATE");
   app.add_option("--base-faces", o.base_faces, "base-mesh size for mesh input (default 1000)")
-      ->check(common::unlabelled(CLI::Range(std::size_t{4}, std::size_t{1} << 21)))
+      ->check(common::unlabelled(CLI::Range(server::kFewestBaseFaces, std::size_t{1} << 21)))
       ->type_name("N");
   server::add_check_options(app, o.check);
   app.add_option("--quant-bits", o.quant_bits, "quantization for mesh input, 8..24 (default 16)")

@@ -1,5 +1,6 @@
 // meshcast-prep: turns a mesh file into a .mcs stream (base mesh + ordered vertex stream, §3.4),
 // or with --inspect prints a stream file's header and counts.
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -27,6 +28,20 @@ namespace {
 using namespace meshcast;
 
 constexpr const char* kTool = "meshcast-prep";
+
+// --base-faces as meshcast-server takes it (server_config.cpp), in its words: a mesh either
+// one prepares takes the same values.
+CLI::Validator base_faces_validator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::size_t n = 0;
+        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
+        if (!text.empty() && ec == std::errc{} && end == text.data() + text.size() && n >= server::kFewestBaseFaces)
+          return "";
+        return "must be a whole number >= " + std::to_string(server::kFewestBaseFaces) + ": " + text;
+      },
+      "");
+}
 
 // Whether writing `out` would replace `in`, however the two are spelt. An `out` that does not
 // exist yet is no file's: not the input, if that exists, and if not, reading it says so.
@@ -73,8 +88,9 @@ int prep(int argc, char** argv) {
       ->check(CLI::Validator(common::unwritable_file, ""))  // before the decomposition, which can take a minute
       ->type_name("FILE");
   app.add_option("--base-faces", options.base_faces,
-                 "face count the base mesh is decimated to (default " + std::to_string(options.base_faces) + ")")
-      ->check(common::unlabelled(CLI::Range(std::size_t{1}, std::size_t{1} << 30)))
+                 "face count the base mesh is decimated to, at least " + std::to_string(server::kFewestBaseFaces) +
+                     " (default " + std::to_string(options.base_faces) + ")")
+      ->check(base_faces_validator())
       ->type_name("N");
   app.add_option("--feature-angle", options.feature_angle_deg,
                  "dihedral angle above which an edge is a feature edge, 0..180 (default " +

@@ -144,7 +144,8 @@ ChannelConfig make_channel(const std::string& name, const Settings& settings) {
     }
   }
   if (auto t = get(settings, "base-faces"); !t.empty()) {
-    if (!parse_number(t, &c.base_faces) || c.base_faces < 4) throw fail("base faces must be a whole number >= 4: " + t);
+    if (!parse_number(t, &c.base_faces) || c.base_faces < kFewestBaseFaces)
+      throw fail("base faces must be a whole number >= " + std::to_string(kFewestBaseFaces) + ": " + t);
   }
   if (auto t = get(settings, "feature-angle"); !t.empty()) {
     double angle = 0;

@@ -17,6 +17,10 @@
 
 namespace meshcast::server {
 
+// The fewest faces a base mesh is decimated to, a tetrahedron's: --base-faces' least value in
+// meshcast-prep, meshcast-server and meshcast-sim.
+constexpr std::size_t kFewestBaseFaces = 4;
+
 struct DecomposeOptions {
   std::size_t base_faces = 1000;
   double feature_angle_deg = kDefaultFeatureAngleDeg;

@@ -127,6 +127,22 @@ TEST_F(PrepCli, RefusesAnOutputThatIsTheInputOrNamesAMeshFormat) {
   EXPECT_EQ(slurp(input), mesh);
 }
 
+// --base-faces takes what meshcast-server takes, and says so in its words: prep took 1, 2 and 3,
+// which the server refuses for the same mesh.
+TEST_F(PrepCli, BaseFacesTakesWhatTheServerTakes) {
+  const auto model = std::string(MESHCAST_TEST_DATA) + "/tetrahedron.off";
+  const auto out = (dir_ / "t.mcs").string();
+  for (const std::string n : {"1", "3", "0", "4.5", "many", "4k"}) {
+    const auto run = prep(model + " -o " + out + " --base-faces " + n);
+    EXPECT_EQ(run.code, 2) << n;
+    EXPECT_EQ(run.err, "meshcast-prep: --base-faces: must be a whole number >= 4: " + n + "\n");
+  }
+  EXPECT_FALSE(fs::exists(out));
+  const auto four = prep(model + " -o " + out + " --base-faces 4 --log-level warn");
+  EXPECT_EQ(four.code, 0) << four.err;
+  EXPECT_TRUE(fs::exists(out));
+}
+
 // The summary tells what the check on the decomposition did; --rebuild-tolerance 0 skips it.
 TEST_F(PrepCli, ReportsTheCheckOnItsDecomposition) {
   const auto model = std::string(MESHCAST_TEST_DATA) + "/bull.off";

@@ -132,6 +132,8 @@ TEST(ServerConfigTest, BadValuesAreOneLineErrors) {
   EXPECT_NE(with({"--rebuild-tolerance", "-1"}).find("rebuild tolerance"), std::string::npos);
   EXPECT_NE(with({"--rebuild-tolerance", "much"}).find("rebuild tolerance"), std::string::npos);
   EXPECT_NE(with({"--check-rounds", "65"}).find("check rounds"), std::string::npos);
+  EXPECT_EQ(with({"--base-faces", "3"}), "base faces must be a whole number >= 4: 3");  // as meshcast-prep says
+  EXPECT_EQ(with({"--base-faces", "4"}), "");
   EXPECT_NE(with({"--log-level", "loud"}).find("log level"), std::string::npos);
   EXPECT_NE(error_of({"--group", "239.255.0.1:5000"}).find("no model"), std::string::npos);
   EXPECT_NE(error_of({"--model", "m.mcs"}).find("no group"), std::string::npos);
