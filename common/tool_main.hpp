@@ -8,7 +8,9 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <iterator>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -28,9 +30,10 @@ constexpr int kExitUsage = 2;
 class ConfigKeysEitherWay : public CLI::ConfigTOML {
  public:
   std::vector<CLI::ConfigItem> from_config(std::istream& input) const override {
-    auto items = CLI::ConfigTOML::from_config(input);
-    static const std::string bom = "\xEF\xBB\xBF";
-    if (!items.empty() && items.front().name.rfind(bom, 0) == 0) items.front().name.erase(0, bom.size());
+    std::string text{std::istreambuf_iterator<char>(input), std::istreambuf_iterator<char>()};
+    if (text.starts_with("\xEF\xBB\xBF")) text.erase(0, 3);
+    std::istringstream rest(text);
+    auto items = CLI::ConfigTOML::from_config(rest);
     for (auto& item : items) std::replace(item.name.begin(), item.name.end(), '_', '-');
     return items;
   }
