@@ -118,10 +118,11 @@ std::vector<std::string> describe(const ChannelConfig& config, const Broadcast& 
   const double without = static_cast<double>(c.bytes_per_cycle()) - extra;
   const std::string& name = config.name;
   std::vector<std::string> lines;
-  lines.push_back(fmt::format("[{}] {} ({}, {}) -> {} at {}, session {}", name, a.model_name, config.model,
+  // The first line is --check's too: whether the datagrams are signed belongs in it.
+  lines.push_back(fmt::format("[{}] {} ({}, {}) -> {} at {}, session {}, {}", name, a.model_name, config.model,
                               broadcast.origin, config.group.to_string(),
                               common::format_rate(static_cast<double>(config.rate_bps)),
-                              proto::session_hex(c.session_id())));
+                              proto::session_hex(c.session_id()), config.sign_key ? "signed" : "unsigned"));
   lines.push_back(fmt::format(
       "[{}] n = {} vertices ({} base + {} stream), m = {}, k = {}, j = {}; {} packets per cycle "
       "({} base fragments, {} vertex packets), {} bytes per cycle",

@@ -27,6 +27,7 @@
 #include <optional>
 #include <random>
 #include <sstream>
+#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -370,6 +371,9 @@ TEST(ServerLoopbackTest, SighupWithANewSigningKeySignsWithIt) {
     return common::Verifier(key.public_key()).verify(bytes.first(covered), bytes.subspan(covered));
   };
   ASSERT_TRUE(next_signed_by(old_key, 20000ms)) << daemon.log();
+  // The channel's first line (also --check's) says it signs.
+  EXPECT_TRUE(std::regex_search(daemon.log(), std::regex(R"(\[only\] m \(.*\) -> .* session [0-9a-f]{16}, signed\n)")))
+      << daemon.log();
 
   common::save_key_pair(new_key, secret, pub, true);
   daemon.signal(SIGHUP);
@@ -446,7 +450,7 @@ TEST(ServerLoopbackTest, CyclesSendsThatManyThenExits) {
   expect_schedule(got, expected);
   const auto log = daemon.log();
   EXPECT_NE(log.find("/model.mcs, stream file) -> " + g + " at 8 Mbit/s, session " +
-                     proto::session_hex(expected.session_id()) + "\n"),
+                     proto::session_hex(expected.session_id()) + ", unsigned\n"),
             std::string::npos)
       << log;
   EXPECT_NE(log.find("stops after 2 cycles"), std::string::npos) << log;
