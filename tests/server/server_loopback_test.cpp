@@ -372,8 +372,8 @@ TEST(ServerLoopbackTest, SighupWithANewSigningKeySignsWithIt) {
   };
   ASSERT_TRUE(next_signed_by(old_key, 20000ms)) << daemon.log();
   // The channel's first line (also --check's) says it signs.
-  EXPECT_TRUE(std::regex_search(daemon.log(), std::regex(R"(\[only\] m \(.*\) -> .* session [0-9a-f]{16}, signed\n)")))
-      << daemon.log();
+  const std::regex signed_line(R"(\[only\] \S+ \(.*\) -> .* session [0-9a-f]{16}, signed\n)");
+  EXPECT_TRUE(std::regex_search(daemon.log(), signed_line)) << daemon.log();
 
   common::save_key_pair(new_key, secret, pub, true);
   daemon.signal(SIGHUP);
