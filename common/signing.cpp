@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iterator>
 #include <sodium.h>
+#include <spdlog/spdlog.h>
 
 #include "proto/datagram.hpp"
 
@@ -169,6 +170,12 @@ std::string fingerprint(const PublicKey& key) {
 
 SigningKey load_signing_key(const std::string& path) {
   Seed seed = read_key_file(path, kSecretTag, "secret");
+  // As ssh does for its keys, though a warning only: the file works, and whoever could read
+  // it can sign as this server.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && (st.st_mode & 077) != 0)
+    spdlog::warn("secret key file {} can be read by others (mode {:04o}): chmod 600 {}", path, st.st_mode & 07777,
+                 path);
   SigningKey key = SigningKey::from_seed(seed);
   sodium_memzero(seed.data(), seed.size());
   return key;

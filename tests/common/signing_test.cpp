@@ -17,6 +17,7 @@
 
 #include "proto/crc32c.hpp"
 #include "proto/datagram.hpp"
+#include "tests/support/log_capture.hpp"
 
 namespace meshcast::common {
 namespace {
@@ -137,6 +138,20 @@ TEST_F(KeyFileTest, SavedPairLoadsBackWithSafeModes) {
   EXPECT_EQ(load_public_key(path("k.pub")), key.public_key());
   // Nothing else is left in the directory (no temporary files).
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 2);
+}
+
+// A secret others can read still signs, with a warning that says how to mend it.
+TEST_F(KeyFileTest, ASecretOthersCanReadIsAWarning) {
+  const auto key = SigningKey::generate();
+  save_key_pair(key, path("k"), path("k.pub"), false);
+  meshcast::testing::LogCapture quiet;
+  load_signing_key(path("k"));
+  EXPECT_TRUE(quiet.lines().empty());
+  ::chmod(path("k").c_str(), 0644);
+  meshcast::testing::LogCapture log;
+  EXPECT_EQ(load_signing_key(path("k")).public_key(), key.public_key());
+  EXPECT_EQ(log.lines(), std::vector<std::string>{"warning: secret key file " + path("k") +
+                                                   " can be read by others (mode 0644): chmod 600 " + path("k")});
 }
 
 TEST_F(KeyFileTest, ModesHoldUnderAPermissiveUmask) {
