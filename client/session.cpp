@@ -23,9 +23,12 @@ std::size_t packet_cost(const proto::VertexPacket& packet) {
 // What a datagram held for a not-yet-adopted session costs.
 std::size_t datagram_cost(std::size_t bytes) { return bytes + 32; }
 
-// A reordered packet looks like a gap of almost a whole cycle; gaps this close
-// to a full cycle are taken as reordering, not loss.
-constexpr std::uint32_t kReorderWindow = 64;
+// Whether a datagram `delta` positions on from the last (mod the cycle) is in fact behind it:
+// more than half a cycle on is the same as less than half back. A late datagram, or a second
+// sender of the session a little behind the first (a standby, a server started twice), is no
+// progress and no loss: read as a gap of almost a cycle, two senders of fandisk had a client
+// estimate 23,438 datagrams lost of 1,408 sent.
+bool behind(std::uint32_t delta, std::uint32_t cycle) { return 2ull * delta > cycle; }
 
 }  // namespace
 
@@ -262,7 +265,7 @@ void Session::come_round(std::uint32_t sequence, Event& event) {
   if (c.early_released == c.early.size()) return;
   const std::uint32_t cycle = c.announce.packets_per_cycle;
   const std::uint32_t delta = (sequence + cycle - c.turn_last) % cycle;
-  if (cycle > 2 * kReorderWindow && delta > cycle - kReorderWindow) return;
+  if (behind(delta, cycle)) return;
   c.turn += delta;
   c.turn_last = sequence;
   release_early(c.turn, event.vertices);
@@ -288,7 +291,7 @@ void Session::track_sequence(std::uint32_t sequence) {
   if (last) {
     const std::uint32_t delta = (sequence + cycle - *last) % cycle;
     if (delta == 0) return;                                   // a copy of the previous datagram
-    if (cycle > 2 * kReorderWindow && delta > cycle - kReorderWindow) return;  // late, not lost
+    if (behind(delta, cycle)) return;
     counters_.packets_lost_estimate += delta - 1;
   }
   last = sequence;

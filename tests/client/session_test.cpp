@@ -410,6 +410,22 @@ TEST(SessionTest, LossEstimateCountsGapsInCyclePosition) {
   EXPECT_EQ(session.counters().packets_lost_estimate, lost);
 }
 
+// Two senders of one session (a standby, a server started twice), one 150 datagrams behind the
+// other, interleaved: nothing is lost, and the estimate must not read each step back as a
+// cycle's gap (it reached 16x the datagrams sent).
+TEST(SessionTest, ASecondSenderBehindTheFirstIsNoLoss) {
+  const auto b = make_broadcast(make_stream(12, 40000, 100, 10), 3, 17);
+  const std::size_t n = b.cycle.size(), offset = 150;
+  ASSERT_GT(n, 2 * offset);
+  Session session;
+  for (std::size_t i = 0; i < 3 * n; ++i) {
+    session.push(b.cycle[i % n]);
+    if (i >= offset) session.push(b.cycle[(i - offset) % n]);
+  }
+  EXPECT_EQ(session.state(), SessionState::complete);
+  EXPECT_LE(session.counters().packets_lost_estimate, offset);  // at most the lead, once
+}
+
 // A datagram with a correct frame around an arbitrary payload.
 Datagram framed(proto::PacketType type, std::uint64_t session, std::uint32_t sequence,
                 const std::vector<std::uint8_t>& payload) {
