@@ -164,7 +164,8 @@ Channel::~Channel() { sender_->stop(); }
 bool Channel::same_as(const ChannelConfig& config, const Broadcast& broadcast) const {
   const auto& a = config_;
   const auto& b = config;
-  return a.group.address == b.group.address && a.group.port == b.group.port &&
+  // The name too: it labels the channel's log lines and metrics, which must follow the config.
+  return a.name == b.name && a.group.address == b.group.address && a.group.port == b.group.port &&
          a.sender.interface == b.sender.interface && a.sender.ttl == b.sender.ttl &&
          a.sender.loopback == b.sender.loopback && a.sender.source == b.sender.source && a.rate_bps == b.rate_bps &&
          a.drop == b.drop && a.seed == b.seed && a.cycles == b.cycles &&

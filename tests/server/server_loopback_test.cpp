@@ -309,6 +309,44 @@ TEST(ServerLoopbackTest, ConfigWithTwoChannelsOnTwoGroups) {
   EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
 }
 
+// A section renamed, all else the same: its metrics are labelled with the new name (they kept
+// the old one, as the channel was kept as it was), and its session goes on.
+TEST(ServerLoopbackTest, SighupWithARenamedChannelLabelsItsMetricsAnew) {
+  TempDir dir;
+  const auto stream = make_model(dir, "m.mcs", 4, 1000);
+  const server::Carousel expected(proto::packetize(stream, 1200), 1, 2'000'000);
+  const auto g = group(15) + ":" + std::to_string(port(15));
+  const auto metrics = dir / "server.prom";
+  auto config = [&](const std::string& section) {
+    write_text(dir / "server.conf", "metrics = \"" + metrics.string() + "\"\n[" + section + "]\nmodel = \"" +
+                                        (dir / "m.mcs").string() + "\"\ngroup = \"" + g +
+                                        "\"\ninterface = 127.0.0.1\nrate = 2M\n");
+  };
+  auto metrics_hold = [&](const std::string& text) {
+    const auto deadline = Clock::now() + 20s;
+    while (Clock::now() < deadline) {
+      std::ifstream in(metrics);
+      const std::string now{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+      if (now.find(text) != std::string::npos) return true;
+      std::this_thread::sleep_for(50ms);
+    }
+    return false;
+  };
+  config("x");
+  Daemon daemon({"--config", (dir / "server.conf").string()}, dir / "server.log");
+  ASSERT_TRUE(daemon.started());
+  ASSERT_TRUE(metrics_hold("datagrams_total{channel=\"x\"}")) << daemon.log();
+  config("y");
+  daemon.signal(SIGHUP);
+  ASSERT_TRUE(metrics_hold("datagrams_total{channel=\"y\"}")) << daemon.log();
+  std::ifstream in(metrics);
+  const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  EXPECT_EQ(text.find("channel=\"x\""), std::string::npos) << text;
+  EXPECT_NE(text.find("session=\"" + proto::session_hex(expected.session_id()) + "\""), std::string::npos) << text;
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
+}
+
 TEST(ServerLoopbackTest, SighupReloadsAndAChangedModelGetsANewSession) {
   TempDir dir;
   const auto first = make_model(dir, "m.mcs", 4, 1000);
