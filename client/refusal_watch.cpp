@@ -20,7 +20,7 @@ std::string causes(const SessionCounters& now, const SessionCounters& before) {
   add(now.packets_forged - before.packets_forged,
       "forged (their signature fails with --verify-key: is it the server's public key?)");
   add(now.packets_unsigned - before.packets_unsigned,
-      "unsigned (the server does not sign: give it --sign-key, or drop --verify-key here)");
+      "unsigned (a sender on the group does not sign: give the server --sign-key, or drop --verify-key here)");
   add(now.packets_buffer_dropped - before.packets_buffer_dropped,
       now.base_over_buffer > 0
           ? fmt::format("over --buffer (the base mesh alone is {} bytes: raise --buffer)", now.base_over_buffer)
@@ -59,7 +59,7 @@ std::optional<std::string> RefusalWatch::update(SessionState state, const Sessio
     return std::nullopt;
   }
   if (!new_refusals || now - *since_ < after_ || (warned_at_ && now - *warned_at_ < every_)) return std::nullopt;
-  std::string line = fmt::format("datagrams come, but no session can be built from them (for {:.0f} s): {}",
+  std::string line = fmt::format("datagrams refused for {:.0f} s, and no session yet: {}",
                                  std::chrono::duration<double>(now - *since_).count(), causes(counters, counted_));
   counted_ = counters;
   warned_at_ = now;

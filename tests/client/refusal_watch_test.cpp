@@ -25,15 +25,16 @@ TEST(RefusalWatch, WarnsOnceRefusalsHaveLastedThenEveryInterval) {
   const auto first = watch.update(SessionState::listening, c, t0 + 11s);
   ASSERT_TRUE(first);
   EXPECT_EQ(*first,
-            "datagrams come, but no session can be built from them (for 10 s): 60 forged (their signature "
+            "datagrams refused for 10 s, and no session yet: 60 forged (their signature "
             "fails with --verify-key: is it the server's public key?)");
   c.packets_forged = 70;
   EXPECT_FALSE(watch.update(SessionState::listening, c, t0 + 100s));
   c.packets_unsigned = 3;
   const auto again = watch.update(SessionState::listening, c, t0 + 311s);
   ASSERT_TRUE(again);
-  EXPECT_NE(again->find("(for 310 s): 10 forged (their"), std::string::npos) << *again;
-  EXPECT_NE(again->find("; 3 unsigned (the server does not sign: give it --sign-key, or drop --verify-key here)"),
+  EXPECT_NE(again->find("refused for 310 s, and no session yet: 10 forged (their"), std::string::npos) << *again;
+  EXPECT_NE(again->find("; 3 unsigned (a sender on the group does not sign: give the server --sign-key, or drop "
+                        "--verify-key here)"),
             std::string::npos)
       << *again;
 }
@@ -78,7 +79,7 @@ TEST(RefusalWatch, SaysNothingWhileNothingIsRefusedOrOnceASessionIsAdopted) {
   c.packets_invalid = 102;
   const auto line = watch.update(SessionState::listening, c, t0 + 112s);
   ASSERT_TRUE(line);
-  EXPECT_NE(line->find("(for 11 s): 2 invalid (mostly "), std::string::npos) << *line;
+  EXPECT_NE(line->find("refused for 11 s, and no session yet: 2 invalid (mostly "), std::string::npos) << *line;
 }
 
 }  // namespace

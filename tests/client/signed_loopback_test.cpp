@@ -247,11 +247,11 @@ TEST_F(SignedLoopbackTest, VerifyingClientTakesNothingFromAnUnsignedServer) {
   // Past 10 s of nothing but refusals the log says why, not only the status file.
   auto cl = client(group, {"--timeout", "12s", "--verify-key", path("server.pub")}, "c");
   EXPECT_EQ(cl->wait(30s), 3) << text_of(dir_ / "c.log");  // timed out, never got anything
-  EXPECT_NE(text_of(dir_ / "c.log").find("warning: datagrams come, but no session can be built from them"),
+  EXPECT_NE(text_of(dir_ / "c.log").find("warning: datagrams refused for "),
             std::string::npos)
       << text_of(dir_ / "c.log");
   EXPECT_NE(
-      text_of(dir_ / "c.log").find(" unsigned (the server does not sign: give it --sign-key, or drop --verify-key here)"),
+      text_of(dir_ / "c.log").find(" unsigned (a sender on the group does not sign: give the server --sign-key"),
       std::string::npos)
       << text_of(dir_ / "c.log");
   const auto s = json_of(dir_ / "c.json");
