@@ -95,7 +95,8 @@ std::string to_prometheus(const StatusReport& r) {
   gauge("mesh_vertices", "Vertices of the rebuilt mesh.", static_cast<double>(r.mesh_vertices));
   gauge("mesh_faces", "Faces of the rebuilt mesh.", static_cast<double>(r.mesh_faces));
   counter("packets_received_total", "Datagrams received.", r.packets_received);
-  counter("packets_accepted_total", "Datagrams that carried new information.", r.packets_accepted);
+  counter("packets_accepted_total", "Datagrams that carried new information, and the session's announcements.",
+          r.packets_accepted);
   counter("packets_duplicate_total", "Datagrams already seen.", r.packets_duplicate);
   counter("packets_invalid_total", "Datagrams dropped as invalid.", r.packets_invalid);
   counter("packets_other_session_total", "Valid datagrams of another session.", r.packets_other_session);
