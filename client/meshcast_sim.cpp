@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 
 #include "client/client_options.hpp"
 #include "client/early_option.hpp"
@@ -116,6 +117,9 @@ int run(const Options& o) {
   server::Seal seal;
   if (sign_key) seal = [&sign_key](std::span<std::uint8_t> d) { sign_key->seal(d); };
   const server::Carousel carousel(packets, o.j, *rate, server::kIpv4UdpOverhead, seal);
+  if (carousel.announce().j != o.j)  // as meshcast-server says it: j is at most the chunk count
+    spdlog::warn("j = {} is more than the {} chunks; using j = {}", o.j, packets.chunks.size(),
+                 carousel.announce().j);
   const auto& cycle = carousel.cycle();
   const std::size_t n = cycle.size();
 

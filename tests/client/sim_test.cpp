@@ -5,7 +5,9 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -195,6 +197,21 @@ TEST_F(SimTest, NoBaseMeshStillReportsEveryField) {
   for (const char* field : {"mesh_vertices", "mesh_faces", "flips", "outside_roi", "vertices_over_cap", "memory_bytes"})
     EXPECT_EQ(j[field], 0) << field;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// A j past the chunk count is used as the count, and said, as meshcast-server says it.
+TEST_F(SimTest, AJTooLargeIsCappedWithAWarning) {
+  const std::string err = (fs::temp_directory_path() / ("meshcast-sim-j-" + std::to_string(::getpid()))).string();
+  const auto r = sim(kFandisk + " --j 100000");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  ASSERT_EQ(std::system((kSim + " " + kFandisk + " --j 100000 >/dev/null 2>" + err).c_str()), 0);
+  std::ifstream in(err);
+  const std::string log{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  fs::remove(err);
+  const std::string used = std::to_string(r.json["j"].get<int>());
+  EXPECT_NE(log.find("warning: j = 100000 is more than the " + used + " chunks; using j = " + used),
+            std::string::npos)
+      << log;
 }
 
 TEST_F(SimTest, BadUsageExitsTwo) {
