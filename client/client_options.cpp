@@ -3,7 +3,6 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <filesystem>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,17 +19,6 @@ namespace meshcast::client {
 namespace {
 
 constexpr std::uint64_t kFewestBufferBytes = 64 << 10;
-
-// Whether two paths name one file, whether it exists yet or not ("s.json", "./s.json").
-bool same_file(const std::string& a, const std::string& b) {
-  namespace fs = std::filesystem;
-  auto resolved = [](const std::string& path) {
-    std::error_code ec;
-    const auto full = fs::weakly_canonical(fs::absolute(path, ec), ec);
-    return ec ? fs::path(path) : full;
-  };
-  return resolved(a) == resolved(b);
-}
 
 // "1,2.5,-3": every item a finite number, none empty.
 std::vector<double> parse_numbers(std::string_view text) {
@@ -173,7 +161,7 @@ std::optional<ClientOptions> parse_command_line(int argc, const char* const* arg
   const auto rcv = *common::parse_size(rcvbuf);
   if (rcv > (1u << 30)) throw UsageError("--rcvbuf is at most 1G");
   o.rcvbuf = static_cast<int>(rcv);
-  if (!o.status_path.empty() && !o.metrics_path.empty() && same_file(o.status_path, o.metrics_path))
+  if (!o.status_path.empty() && !o.metrics_path.empty() && common::same_file(o.status_path, o.metrics_path))
     throw UsageError("--status and --metrics name the same file: " + o.status_path);
   // Rewritten every --status-every: a path that cannot be written would fail each time.
   for (const auto& [option, path] : {std::pair{"--status", o.status_path}, std::pair{"--metrics", o.metrics_path}}) {

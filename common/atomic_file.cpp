@@ -41,6 +41,18 @@ std::string temporary_path(const std::string& path) {
   return (p.parent_path() / name).string();
 }
 
+bool same_file(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+  auto resolved = [](const std::string& path) {
+    std::error_code error;
+    const auto full = fs::weakly_canonical(fs::absolute(path, error), error);
+    return error ? fs::path(path) : full;
+  };
+  return resolved(a) == resolved(b);
+}
+
 std::string unwritable_file(const std::string& path) {
   const std::filesystem::path p(path);
   std::error_code ec;

@@ -25,6 +25,10 @@ bool publish(const std::string& temporary, const std::string& path, std::string*
 // "cannot write in DIR", "a folder, not a file").
 std::string unwritable_file(const std::string& path);
 
+// Whether writing `b` would write `a`, however either is spelt ("s.json", "./s.json", a link),
+// whether they exist yet or not.
+bool same_file(const std::string& a, const std::string& b);
+
 // How write_file_atomically ends. synced: fsync the file, rename, fsync the directory, so the
 // new content survives a crash. renamed: rename only; readers still never see half a file,
 // and the call never waits for the disk (meshcast-server's metrics, rewritten every second

@@ -25,13 +25,19 @@ namespace meshcast::common {
 constexpr int kExitFatal = 1;
 constexpr int kExitUsage = 2;
 
+// The UTF-8 byte order mark some editors write first: CLI11 reads it into the first key
+// ("unknown option '\ufeffmodel'") or past the first [section].
+inline void drop_byte_order_mark(std::string& text) {
+  if (text.starts_with("\xEF\xBB\xBF")) text.erase(0, 3);
+}
+
 // CLI11's TOML reader, with keys spelt either way (snapshot_every = snapshot-every), as
 // meshcast-server's own reader takes them, and a byte order mark that an editor put first skipped.
 class ConfigKeysEitherWay : public CLI::ConfigTOML {
  public:
   std::vector<CLI::ConfigItem> from_config(std::istream& input) const override {
     std::string text{std::istreambuf_iterator<char>(input), std::istreambuf_iterator<char>()};
-    if (text.starts_with("\xEF\xBB\xBF")) text.erase(0, 3);
+    drop_byte_order_mark(text);
     std::istringstream rest(text);
     auto items = CLI::ConfigTOML::from_config(rest);
     for (auto& item : items) std::replace(item.name.begin(), item.name.end(), '_', '-');

@@ -1,6 +1,5 @@
 // meshcast-prep: turns a mesh file into a .mcs stream (base mesh + ordered vertex stream, §3.4),
 // or with --inspect prints a stream file's header and counts.
-#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -22,6 +21,7 @@
 #include "proto/result.hpp"
 #include "proto/stream_file.hpp"
 #include "server/decompose/check_options_cli.hpp"
+#include "server/server_config.hpp"
 
 namespace {
 
@@ -34,20 +34,10 @@ constexpr const char* kTool = "meshcast-prep";
 CLI::Validator base_faces_validator() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
-        std::size_t n = 0;
-        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
-        if (!text.empty() && ec == std::errc{} && end == text.data() + text.size() && n >= server::kFewestBaseFaces)
-          return "";
+        if (server::parse_base_faces(text)) return "";
         return "must be a whole number >= " + std::to_string(server::kFewestBaseFaces) + ": " + text;
       },
       "");
-}
-
-// Whether writing `out` would replace `in`, however the two are spelt. An `out` that does not
-// exist yet is no file's: not the input, if that exists, and if not, reading it says so.
-bool same_file(const std::string& in, const std::string& out) {
-  std::error_code ec;
-  return std::filesystem::exists(out, ec) && std::filesystem::equivalent(in, out, ec);
 }
 
 int inspect(const std::string& path) {
@@ -122,7 +112,7 @@ int prep(int argc, char** argv) {
   }
   if (mesh_path.empty()) throw std::invalid_argument("missing MESH (see --help)");
   if (out_path.empty()) throw std::invalid_argument("missing -o OUT.mcs (see --help)");
-  if (same_file(mesh_path, out_path))
+  if (common::same_file(mesh_path, out_path))
     throw std::invalid_argument("--output " + out_path + " is the input " + mesh_path + ": it would be overwritten");
   // meshcast-server and meshcast-sim tell a stream file from a mesh by its extension alone.
   if (geometry::mesh_format_of(out_path))

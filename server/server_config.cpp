@@ -84,6 +84,12 @@ void check_sections(const std::string& text, const std::string& path) {
 
 }  // namespace
 
+std::optional<std::size_t> parse_base_faces(const std::string& text) {
+  std::size_t n = 0;
+  if (!parse_number(text, &n) || n < kFewestBaseFaces) return std::nullopt;
+  return n;
+}
+
 ChannelConfig make_channel(const std::string& name, const Settings& settings) {
   ChannelConfig c;
   c.name = name;
@@ -144,8 +150,9 @@ ChannelConfig make_channel(const std::string& name, const Settings& settings) {
     }
   }
   if (auto t = get(settings, "base-faces"); !t.empty()) {
-    if (!parse_number(t, &c.base_faces) || c.base_faces < kFewestBaseFaces)
-      throw fail("base faces must be a whole number >= " + std::to_string(kFewestBaseFaces) + ": " + t);
+    const auto faces = parse_base_faces(t);
+    if (!faces) throw fail("base faces must be a whole number >= " + std::to_string(kFewestBaseFaces) + ": " + t);
+    c.base_faces = *faces;
   }
   if (auto t = get(settings, "feature-angle"); !t.empty()) {
     double angle = 0;
@@ -246,8 +253,7 @@ ServerConfig resolve_config(const CommandLine& command_line) {
     std::ifstream file(command_line.config_path);
     if (!file) throw ConfigError("cannot read config file " + command_line.config_path);
     std::string text{std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>()};
-    // The UTF-8 byte-order mark some editors write: CLI11 read it into the first key ("\ufeffmodel").
-    if (text.starts_with("\xEF\xBB\xBF")) text.erase(0, 3);
+    common::drop_byte_order_mark(text);
     check_sections(text, command_line.config_path);
     std::istringstream in(text);
     std::vector<CLI::ConfigItem> items;

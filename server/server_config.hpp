@@ -67,6 +67,10 @@ std::optional<CommandLine> parse_command_line(int argc, const char* const* argv,
 // Throws ConfigError.
 ServerConfig resolve_config(const CommandLine& command_line);
 
+// --base-faces' value, as meshcast-server and meshcast-prep both take it: a whole number of
+// at least kFewestBaseFaces, or nullopt.
+std::optional<std::size_t> parse_base_faces(const std::string& text);
+
 // The channel a set of settings describes; throws ConfigError naming the channel.
 ChannelConfig make_channel(const std::string& name, const Settings& settings);
 
