@@ -244,12 +244,17 @@ TEST_F(SignedLoopbackTest, ForgerCannotChangeAVerifyingClientsMesh) {
 TEST_F(SignedLoopbackTest, VerifyingClientTakesNothingFromAnUnsignedServer) {
   const std::string group = own_group(2);
   auto srv = server(group, {"--rate", "8M"}, "server");
-  // Past 10 s of nothing but refusals the log says why, not only the status file.
-  auto cl = client(group, {"--timeout", "12s", "--verify-key", path("server.pub")}, "c");
-  EXPECT_EQ(cl->wait(30s), 3) << text_of(dir_ / "c.log");  // timed out, never got anything
-  EXPECT_NE(text_of(dir_ / "c.log").find("warning: datagrams refused for "),
-            std::string::npos)
-      << text_of(dir_ / "c.log");
+  // Past 10 s of nothing but refusals the log says why, not only the status file. Counted from
+  // the first refusal: under ASan the server takes seconds to prepare the mesh before it sends.
+  auto cl = client(group, {"--timeout", "60s", "--verify-key", path("server.pub")}, "c");
+  const auto warned = [&] {
+    return text_of(dir_ / "c.log").find("warning: datagrams refused for ") != std::string::npos;
+  };
+  for (const auto deadline = std::chrono::steady_clock::now() + 50s;
+       !warned() && !cl->done() && std::chrono::steady_clock::now() < deadline;)
+    std::this_thread::sleep_for(100ms);
+  ASSERT_TRUE(warned()) << text_of(dir_ / "c.log");
+  EXPECT_EQ(cl->stop(), 0) << text_of(dir_ / "c.log");  // still listening: it never got anything
   EXPECT_NE(
       text_of(dir_ / "c.log").find(" unsigned (a sender on the group does not sign: give the server --sign-key"),
       std::string::npos)
