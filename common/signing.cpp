@@ -12,6 +12,7 @@
 #include <sodium.h>
 #include <spdlog/spdlog.h>
 
+#include "common/atomic_file.hpp"
 #include "proto/datagram.hpp"
 
 namespace meshcast::common {
@@ -194,7 +195,8 @@ PublicKey load_public_key(const std::string& path) {
 void save_key_pair(const SigningKey& key, const std::string& secret_path, const std::string& public_path,
                    bool force) {
   init_sodium();
-  if (secret_path == public_path) throw KeyFileError("the secret and the public key file must differ");
+  // Compared as files, not names: "k" and "./k" are one file.
+  if (same_file(secret_path, public_path)) throw KeyFileError("the secret and the public key file must differ");
   if (!force) {
     for (const auto* path : {&secret_path, &public_path}) {
       if (exists(*path)) throw KeyFileError(*path + " exists (give --force to replace it)");

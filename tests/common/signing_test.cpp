@@ -174,6 +174,14 @@ TEST_F(KeyFileTest, RefusesToOverwriteWithoutForce) {
   EXPECT_EQ(load_signing_key(path("k")).public_key(), second.public_key());
   EXPECT_EQ(mode_of(path("k")), 0600u);
   EXPECT_THROW(save_key_pair(second, path("same"), path("same"), false), KeyFileError);
+  // One file by two names is refused as such (it used to fail on a clash of temporary names).
+  try {
+    save_key_pair(second, path("k"), (dir_ / "." / "k").string(), true);
+    ADD_FAILURE() << "one file by two names was taken";
+  } catch (const KeyFileError& e) {
+    EXPECT_STREQ(e.what(), "the secret and the public key file must differ");
+  }
+  EXPECT_EQ(load_signing_key(path("k")).public_key(), second.public_key());
   EXPECT_THROW(save_key_pair(second, path("no/such/dir"), path("x.pub"), false), KeyFileError);
 }
 
