@@ -142,6 +142,12 @@ std::vector<std::string> describe(const ChannelConfig& config, const Broadcast& 
   return lines;
 }
 
+std::string check_line(const ChannelConfig& config, const Broadcast& broadcast) {
+  const auto& a = broadcast.carousel->announce();
+  return fmt::format("{}, j = {}, cycle {}", describe(config, broadcast).front(), a.j,
+                     seconds(static_cast<double>(a.cycle_us) / 1e6));
+}
+
 Channel::Channel(asio::io_context& io, ChannelConfig config, Broadcast broadcast, std::function<void()> on_finished)
     : config_(std::move(config)), broadcast_(std::move(broadcast)) {
   auto socket = common::open_sender(io, config_.group, config_.sender);

@@ -36,6 +36,10 @@ Broadcast prepare_broadcast(const ChannelConfig& config, const std::atomic<bool>
 // segment time, expected tune-in wait, redundancy (j−1)/k beside the measured extra bytes.
 std::vector<std::string> describe(const ChannelConfig& config, const Broadcast& broadcast);
 
+// --check's part for one channel: describe's first line, then j and the cycle time, which
+// the broadcast's pace follows from.
+std::string check_line(const ChannelConfig& config, const Broadcast& broadcast);
+
 class Channel {
  public:
   // Opens the sender socket; throws std::system_error (one line) if that fails.

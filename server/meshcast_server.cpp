@@ -25,7 +25,7 @@ int check(const meshcast::server::ServerConfig& config) {
   for (const auto& channel : config.channels) {
     const auto broadcast = server::prepare_broadcast(channel, nullptr, client::check_lossless);
     common::open_sender(io, channel.group, channel.sender);
-    line += (line.empty() ? "" : "; ") + server::describe(channel, broadcast).front();
+    line += (line.empty() ? "" : "; ") + server::check_line(channel, broadcast);
   }
   std::printf("meshcast-server: check passed, would send %zu channel%s: %s\n", config.channels.size(),
               config.channels.size() == 1 ? "" : "s", line.c_str());

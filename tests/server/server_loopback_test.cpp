@@ -34,6 +34,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../child_process.hpp"
 #include "common/multicast.hpp"
 #include "common/signing.hpp"
 #include "proto/datagram.hpp"
@@ -462,6 +463,27 @@ TEST(ServerLoopbackTest, DropLosesASeededFraction) {
   EXPECT_NEAR(kept, 0.7, 0.07);
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(10s), 0) << daemon.log();
+}
+
+// --check is one line, which names what sets the broadcast's pace: j and the cycle time.
+TEST(ServerLoopbackTest, CheckLineNamesJAndTheCycleTime) {
+  TempDir dir;
+  const auto stream = make_model(dir, "model.mcs", 10);
+  const server::Carousel expected(proto::packetize(stream, 1200), 4, 8'000'000);
+  char cycle[32];
+  std::snprintf(cycle, sizeof cycle, "%.3f s", static_cast<double>(expected.announce().cycle_us) / 1e6);
+  // Its report goes to stdout, which Daemon discards.
+  const auto log = dir / "check.log";
+  meshcast::testing::ChildProcess check({std::string(MESHCAST_BIN_DIR) + "/meshcast-server", "--model",
+                                         (dir / "model.mcs").string(), "--group", "239.255.1.1:5000", "--interface",
+                                         "127.0.0.1", "--rate", "8M", "--j", "4", "--check"},
+                                        log.string());
+  ASSERT_EQ(check.wait(20s), 0) << read_text(log);
+  const auto out = read_text(log);
+  EXPECT_EQ(out.rfind("meshcast-server: check passed, would send 1 channel: [main] ", 0), 0u) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  const std::string tail = ", unsigned, j = 4, cycle " + std::string(cycle) + "\n";
+  EXPECT_EQ(out.substr(out.size() - std::min(out.size(), tail.size())), tail) << out;
 }
 
 // --cycles 2: exactly two cycles from sequence 0 on, in the schedule's order, then the
