@@ -32,6 +32,9 @@ proto::Stream load_stream(const ChannelConfig& config, std::string* origin, cons
     auto load = common::read_stream_file(path);
     if (!load.ok()) throw ConfigError("cannot read model " + path + ": " + load.error);
     *origin = "stream file";
+    if (!config.mesh_options_given.empty())
+      spdlog::warn("[{}] {}: no effect, since {} is a stream file (they are meshcast-prep's options for making one)",
+                   config.name, fmt::join(config.mesh_options_given, ", "), path);
     return std::move(load.stream);
   }
   const auto started = std::chrono::steady_clock::now();

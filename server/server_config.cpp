@@ -33,6 +33,9 @@ const std::set<std::string>& channel_keys() {
 
 // Keys of the process, not of a channel: at the top level only.
 constexpr const char* kProcessKeys[] = {"log-level", "metrics"};
+// What only a mesh model uses: a .mcs stream was decomposed and quantized by meshcast-prep.
+constexpr const char* kMeshKeys[] = {"quant-bits", "base-faces", "feature-angle", "rebuild-tolerance",
+                                     "check-rounds"};
 
 std::string normalize_key(std::string key) {
   std::replace(key.begin(), key.end(), '_', '-');
@@ -302,8 +305,18 @@ ServerConfig resolve_config(const CommandLine& command_line) {
     for (const char* key : kProcessKeys) s.erase(key);
   };
   drop_process_keys(top);
+  // A file's top level is every channel's default, so its mesh keys may be meant for others.
+  auto mesh_options_given = [&](const Settings& section) {
+    std::vector<std::string> given;
+    for (const char* key : kMeshKeys) {
+      if (section.count(key) || command_line.settings.count(key) || (sections.empty() && file_top.count(key)))
+        given.push_back(std::string("--") + key);
+    }
+    return given;
+  };
   if (sections.empty()) {
     config.channels.push_back(make_channel("main", top));
+    config.channels.back().mesh_options_given = mesh_options_given({});
   } else {
     for (const auto& [name, section] : sections) {
       for (const char* key : kProcessKeys)
@@ -311,6 +324,7 @@ ServerConfig resolve_config(const CommandLine& command_line) {
       Settings s = merged(section);
       drop_process_keys(s);
       config.channels.push_back(make_channel(name, s));
+      config.channels.back().mesh_options_given = mesh_options_given(section);
     }
   }
   for (std::size_t a = 0; a < config.channels.size(); ++a) {

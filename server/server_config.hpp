@@ -40,6 +40,9 @@ struct ChannelConfig {
   std::uint64_t cycles = 0;  // send this many cycles, then stop; 0: until SIGTERM
   std::string sign_key_path;                  // empty: datagrams go unsigned
   std::optional<common::SigningKey> sign_key; // loaded (and checked) with the config
+  // The options for mesh input that were set for this channel in particular (its section,
+  // the command line, or a config without sections): a stream file model ignores them.
+  std::vector<std::string> mesh_options_given;
 };
 
 struct ServerConfig {

@@ -106,6 +106,30 @@ TEST(ServerConfigTest, SectionsAreChannelsAndWinOverTheCommandLineAndTheTopLevel
   std::filesystem::remove(path);
 }
 
+// The mesh options a channel was given in particular, for the warning a stream file model
+// earns: its section's and the command line's, and a config's top level only without sections.
+TEST(ServerConfigTest, EachChannelKnowsTheMeshOptionsItWasGiven) {
+  using Given = std::vector<std::string>;
+  const auto sectioned = config_file(
+      "quant_bits = 12\ngroup = \"239.255.1.1:5000\"\n"
+      "[a]\nmodel = \"a.mcs\"\nbase-faces = 500\n[b]\nmodel = \"b.mcs\"\ngroup = \"239.255.1.2:5000\"\n");
+  const auto config = resolve_config(parse({"--config", sectioned, "--check-rounds", "2"}));
+  ASSERT_EQ(config.channels.size(), 2u);
+  EXPECT_EQ(config.channels[0].mesh_options_given, (Given{"--base-faces", "--check-rounds"}));
+  EXPECT_EQ(config.channels[1].mesh_options_given, (Given{"--check-rounds"}));
+  const auto flat = config_file("quant_bits = 12\nmodel = \"a.mcs\"\ngroup = \"239.255.1.1:5000\"\n");
+  EXPECT_EQ(resolve_config(parse({"--config", flat})).channels.at(0).mesh_options_given, (Given{"--quant-bits"}));
+  EXPECT_EQ(resolve_config(parse({"--model", "m.mcs", "--group", "239.255.0.1:5000", "--feature-angle", "30",
+                                  "--rebuild-tolerance", "0"}))
+                .channels.at(0)
+                .mesh_options_given,
+            (Given{"--feature-angle", "--rebuild-tolerance"}));
+  const auto plain = resolve_config(parse({"--model", "m.mcs", "--group", "239.255.0.1:5000"}));
+  EXPECT_TRUE(plain.channels.at(0).mesh_options_given.empty());
+  std::filesystem::remove(sectioned);
+  std::filesystem::remove(flat);
+}
+
 TEST(ServerConfigTest, BadValuesAreOneLineErrors) {
   const std::vector<std::string> base{"--model", "m.mcs", "--group", "239.255.0.1:5000"};
   auto with = [&](std::vector<std::string> extra) {

@@ -466,7 +466,8 @@ TEST(ServerLoopbackTest, DropLosesASeededFraction) {
 }
 
 // --check is one line, which names what sets the broadcast's pace: j and the cycle time.
-TEST(ServerLoopbackTest, CheckLineNamesJAndTheCycleTime) {
+// Options it ignores are warnings beside it.
+TEST(ServerLoopbackTest, CheckLineNamesJAndTheCycleTimeAndIgnoredOptions) {
   TempDir dir;
   const auto stream = make_model(dir, "model.mcs", 10);
   const server::Carousel expected(proto::packetize(stream, 1200), 4, 8'000'000);
@@ -484,6 +485,16 @@ TEST(ServerLoopbackTest, CheckLineNamesJAndTheCycleTime) {
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
   const std::string tail = ", unsigned, j = 4, cycle " + std::string(cycle) + "\n";
   EXPECT_EQ(out.substr(out.size() - std::min(out.size(), tail.size())), tail) << out;
+  // A stream file ignores the options for mesh input: given, they are a warning, not silence.
+  meshcast::testing::ChildProcess ignored({std::string(MESHCAST_BIN_DIR) + "/meshcast-server", "--model",
+                                           (dir / "model.mcs").string(), "--group", "239.255.1.1:5000", "--interface",
+                                           "127.0.0.1", "--quant-bits", "10", "--base-faces", "300", "--check"},
+                                          log.string());
+  ASSERT_EQ(ignored.wait(20s), 0) << read_text(log);
+  EXPECT_NE(read_text(log).find("warning: [main] --quant-bits, --base-faces: no effect, since " +
+                                (dir / "model.mcs").string() + " is a stream file"),
+            std::string::npos)
+      << read_text(log);
 }
 
 // --cycles 2: exactly two cycles from sequence 0 on, in the schedule's order, then the
