@@ -19,7 +19,6 @@ namespace {
 // socket opened, so a bad interface or source shows), then one line on what it would send.
 int check(const meshcast::server::ServerConfig& config) {
   using namespace meshcast;
-  common::setup_logging("warn", "meshcast-server");  // the line below is the report
   asio::io_context io;
   std::string line;
   for (const auto& channel : config.channels) {
@@ -41,6 +40,11 @@ int main(int argc, char** argv) {
     int exit_code = 0;
     auto command_line = server::parse_command_line(argc, argv, &exit_code);
     if (!command_line) return exit_code;
+    // Before the config loads, which can warn (a secret key others can read): to stderr, at
+    // the command line's level. --check logs warnings only, since its report is one line.
+    const auto level = command_line->settings.find("log-level");
+    const bool level_given = level != command_line->settings.end() && common::is_log_level(level->second);
+    common::setup_logging(command_line->check ? "warn" : level_given ? level->second : "info", "meshcast-server");
     const auto config = server::resolve_config(*command_line);
     if (command_line->check) return check(config);
     common::setup_logging(config.log_level, "meshcast-server");

@@ -466,7 +466,7 @@ TEST(ServerLoopbackTest, DropLosesASeededFraction) {
 }
 
 // --check is one line, which names what sets the broadcast's pace: j and the cycle time.
-// Options it ignores are warnings beside it.
+// Options it ignores, and a secret key others can read, are warnings on stderr beside it.
 TEST(ServerLoopbackTest, CheckLineNamesJAndTheCycleTimeAndIgnoredOptions) {
   TempDir dir;
   const auto stream = make_model(dir, "model.mcs", 10);
@@ -495,6 +495,18 @@ TEST(ServerLoopbackTest, CheckLineNamesJAndTheCycleTimeAndIgnoredOptions) {
                                 (dir / "model.mcs").string() + " is a stream file"),
             std::string::npos)
       << read_text(log);
+  // A warning while the config loads goes to stderr as log lines do, not to the report's stdout.
+  const auto secret = (dir / "open.key").string();
+  common::save_key_pair(common::SigningKey::generate(), secret, secret + ".pub", false);
+  ::chmod(secret.c_str(), 0644);
+  Daemon open_key({"--model", (dir / "model.mcs").string(), "--group", "239.255.1.1:5000", "--interface",
+                   "127.0.0.1", "--sign-key", secret, "--check"},
+                  dir / "stderr.log");
+  ASSERT_TRUE(open_key.started());
+  ASSERT_EQ(open_key.wait(20s), 0) << open_key.log();
+  EXPECT_NE(open_key.log().find("meshcast-server warning: secret key file " + secret + " can be read by others"),
+            std::string::npos)
+      << open_key.log();
 }
 
 // --cycles 2: exactly two cycles from sequence 0 on, in the schedule's order, then the
