@@ -39,8 +39,20 @@ class ConfigKeysEitherWay : public CLI::ConfigTOML {
     std::string text{std::istreambuf_iterator<char>(input), std::istreambuf_iterator<char>()};
     drop_byte_order_mark(text);
     std::istringstream rest(text);
-    auto items = CLI::ConfigTOML::from_config(rest);
-    for (auto& item : items) std::replace(item.name.begin(), item.name.end(), '_', '-');
+    std::vector<CLI::ConfigItem> items;
+    for (auto& item : CLI::ConfigTOML::from_config(rest)) {
+      std::replace(item.name.begin(), item.name.end(), '_', '-');
+      // A key given again, spelt the other way or further down, joins the first: CLI11 would
+      // quietly keep the first value; joined, an option of one value says it was given twice.
+      const auto same = std::find_if(items.begin(), items.end(), [&](const CLI::ConfigItem& earlier) {
+        return earlier.name == item.name && earlier.parents == item.parents;
+      });
+      if (same == items.end()) {
+        items.push_back(std::move(item));
+      } else {
+        same->inputs.insert(same->inputs.end(), item.inputs.begin(), item.inputs.end());
+      }
+    }
     return items;
   }
 };

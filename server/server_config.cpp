@@ -265,21 +265,30 @@ ServerConfig resolve_config(const CommandLine& command_line) {
     } catch (const std::exception& e) {
       throw ConfigError("config file " + command_line.config_path + ": " + e.what());
     }
+    const std::string at = "config file " + command_line.config_path + ": ";
     for (const auto& item : items) {
       if (item.name == "++" || item.name == "--") continue;  // CLI11's section markers
       const std::string key = normalize_key(item.name);
-      std::string value;
-      for (const auto& input : item.inputs) value += (value.empty() ? "" : ",") + input;
       const bool top = item.parents.empty() || (item.parents.size() == 1 && item.parents[0] == "default");
-      if (top) {
-        file_top[key] = value;
-        continue;
-      }
       std::string section;
       for (const auto& p : item.parents) section += (section.empty() ? "" : ".") + p;
-      auto it = std::find_if(sections.begin(), sections.end(), [&](const auto& s) { return s.first == section; });
-      if (it == sections.end()) it = sections.insert(sections.end(), {section, {}});
-      it->second[key] = value;
+      const std::string where = at + (top ? "" : "[" + section + "] ");
+      // CLI11 joins a key repeated on the next line into one item; spelt the other way, or
+      // further down, it is an item of its own. Every option takes one value.
+      if (item.inputs.size() > 1) throw ConfigError(where + key + ": given more than once (it takes one value)");
+      const std::string value = item.inputs.empty() ? std::string() : item.inputs.front();
+      Settings* settings = &file_top;
+      if (top) {
+        if (!channel_keys().count(key) && std::find(std::begin(kProcessKeys), std::end(kProcessKeys), key) ==
+                                              std::end(kProcessKeys))
+          throw ConfigError(at + "unknown option '" + key + "'");
+      } else {
+        auto it = std::find_if(sections.begin(), sections.end(), [&](const auto& s) { return s.first == section; });
+        if (it == sections.end()) it = sections.insert(sections.end(), {section, {}});
+        settings = &it->second;
+      }
+      if (!settings->emplace(key, value).second)
+        throw ConfigError(where + key + ": given more than once (it takes one value)");
     }
   }
   auto merged = [&](const Settings& section) {

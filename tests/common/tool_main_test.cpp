@@ -105,6 +105,10 @@ TEST_F(ConfigFile, TakesOnlyTheToolsOptions) {
             "--config: no section [extra] here: the options go at the top");
   EXPECT_EQ(parse(write("value.toml", "n = four\n")), "Could not convert: --n = four");
   EXPECT_EQ(parse(write("twice.toml", "n = 4\nn = 5\n")), "--n: given more than once (it takes one value)");
+  // Twice spelt both ways, or with another key between: CLI11 alone kept the first quietly.
+  EXPECT_EQ(parse(write("both.toml", "most_n = 4\nmost-n = 5\n")),
+            "--most-n: given more than once (it takes one value)");
+  EXPECT_EQ(parse(write("apart.toml", "n = 4\nmost-n = 1\nn = 5\n")), "--n: given more than once (it takes one value)");
 }
 
 // Runs a built tool through the shell (`shell_prefix` first: a ulimit, say) in the test's folder;

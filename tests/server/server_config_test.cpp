@@ -177,6 +177,29 @@ TEST(ServerConfigTest, BadValuesAreOneLineErrors) {
 // A section given twice was merged into one channel (the second's keys winning), and "[]" was
 // skipped (its keys went to the section before it, or to the top level): both are errors, on
 // their line. A second [default] is the top level again, as CLI11 takes it.
+// A key given twice, in any spelling, and a key no option takes, are errors of the file, not
+// of the channel the top level is merged into ("channel [a]: not a bit rate: 1M,2M").
+TEST(ServerConfigTest, AKeyTwiceOrUnknownIsTheFilesError) {
+  const std::string channel = "[a]\nmodel = \"a.mcs\"\ngroup = \"239.255.1.1:5000\"\n";
+  const struct {
+    std::string text, error;
+  } cases[] = {
+      {"rate = 1M\nrate = 2M\n" + channel, "rate: given more than once (it takes one value)"},
+      {"packet_size = 600\nttl = 2\npacket-size = 1100\n" + channel,
+       "packet-size: given more than once (it takes one value)"},
+      {"foo = 1\n" + channel, "unknown option 'foo'"},
+      {channel + "packet_size = 600\npacket-size = 1100\n",
+       "[a] packet-size: given more than once (it takes one value)"},
+      {"model = \"a.mcs\"\ngroup = \"239.255.1.1:5000\"\nrate = 1M\nttl = 2\nrate = 2M\n",
+       "rate: given more than once (it takes one value)"},
+  };
+  for (const auto& c : cases) {
+    const auto path = config_file(c.text);
+    EXPECT_EQ(error_of({"--config", path}), "config file " + path + ": " + c.error) << c.text;
+    std::filesystem::remove(path);
+  }
+}
+
 TEST(ServerConfigTest, ASectionTwiceOrWithoutANameIsAnErrorOnItsLine) {
   const std::string one = "model = a.mcs\ngroup = \"239.255.0.1:5000\"\n";
   const std::string two = "model = b.mcs\ngroup = \"239.255.0.2:5000\"\n";
