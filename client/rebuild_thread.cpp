@@ -1,5 +1,6 @@
 #include "client/rebuild_thread.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 #include <spdlog/spdlog.h>
@@ -26,7 +27,11 @@ RebuildThread::RebuildThread(const ClientOptions& options, WorkQueue& queue, con
       signals_(signals),
       rebuilder_(options.roi, options.max_vertices),
       snapshots_(options.out, options.format, options.keep),
-      status_(options.status_path, options.metrics_path) {}
+      status_(options.status_path, options.metrics_path),
+      status_failure_(options.metrics_path.empty()  ? "status"
+                      : options.status_path.empty() ? "metrics"
+                                                    : "status and metrics",
+                      "written again", std::chrono::minutes(1)) {}
 
 Finish RebuildThread::run(Clock::time_point start) {
   start_ = start;
@@ -118,8 +123,9 @@ void RebuildThread::apply(Work&& work) {
     snapshot("base", base);
     if (const std::uint64_t total = std::uint64_t{announce_.base_vertices} + announce_.stream_vertices;
         total > rebuilder_.max_vertices())
-      spdlog::warn("{} has {} vertices: only the first {} are rebuilt (--max-vertices)", announce_.model_name, total,
-                   rebuilder_.max_vertices());
+      spdlog::warn("{} has {} vertices: only the first {} are rebuilt (--max-vertices; the base mesh goes in whole)",
+                   announce_.model_name, total,
+                   std::max<std::uint64_t>(rebuilder_.max_vertices(), announce_.base_vertices));
     common::notify_status("building " + announce_.model_name);
   };
   const auto applied = rebuilder_.apply(std::move(work.event), work.announce ? &*work.announce : nullptr, on_base);

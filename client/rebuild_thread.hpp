@@ -92,8 +92,9 @@ class RebuildThread {
   std::uint64_t session_serial_ = 0;  // one per base mesh built
   std::optional<std::pair<std::uint64_t, std::uint64_t>> snapshot_of_;  // session serial, vertices applied
   std::string last_snapshot_;
-  // A failing status write (a full disk, say): logged when it starts, then once a minute.
-  common::RepeatedFailure status_failure_{"status", "written again", std::chrono::minutes(1)};
+  // A failing status or metrics write (a full disk, say): logged when it starts, then once a
+  // minute, under the name of the files it writes.
+  common::RepeatedFailure status_failure_;
 };
 
 }  // namespace meshcast::client

@@ -348,7 +348,8 @@ TEST_F(StatusFailureLoopbackTest, AFailingRewriteIsLoggedWhenItStartsAndWhenItEn
   const auto status = folder / "status.json";
   fs::create_directories(folder);
   Process cl({kBin + "/meshcast-client", "--group", group_, "--interface", "127.0.0.1", "--out", (dir_ / "c").string(),
-              "--status", status.string(), "--status-every", "100ms", "--timeout", "3s"},
+              "--status", status.string(), "--metrics", (folder / "client.prom").string(), "--status-every", "100ms",
+              "--timeout", "3s"},
              (dir_ / "c.log").string());
   ASSERT_TRUE(wait_status(status, [](const auto&) { return true; }, 10s).is_object()) << log_of(dir_ / "c.log");
   fs::remove_all(folder);
@@ -361,9 +362,29 @@ TEST_F(StatusFailureLoopbackTest, AFailingRewriteIsLoggedWhenItStartsAndWhenItEn
     for (auto at = log.find(text); at != std::string::npos; at = log.find(text, at + 1)) ++n;
     return n;
   };
-  EXPECT_EQ(count("warning: status: "), 1u) << log;
-  EXPECT_EQ(count("status: written again"), 1u) << log;
+  // Named after both files, so that a search for either finds it.
+  EXPECT_EQ(count("warning: status and metrics: "), 1u) << log;
+  EXPECT_EQ(count("status and metrics: written again"), 1u) << log;
   EXPECT_TRUE(read_json(status).is_object());
+}
+
+class MaxVerticesLoopbackTest : public LoopbackFixture {};
+
+// Past --max-vertices the rest of the stream is counted, not rebuilt, and the warning says how
+// many vertices the mesh will have: the base mesh, larger than the cap here, goes in whole.
+TEST_F(MaxVerticesLoopbackTest, TheWarningCountsTheWholeBaseMesh) {
+  auto srv = server(kData + "/fandisk.off", {"--rate", "8M"});
+  auto cl = client("c", {"--max-vertices", "100", "--exit-when", "complete", "--timeout", "30s"});
+  EXPECT_EQ(cl->wait(40s), 0) << log_of(dir_ / "c.log");
+  const auto status = read_json(dir_ / "c.json");
+  const std::string log = log_of(dir_ / "c.log");
+  EXPECT_NE(log.find("warning: fandisk has 6475 vertices: only the first " +
+                     std::to_string(status["mesh_vertices"].get<std::size_t>()) + " are rebuilt"),
+            std::string::npos)
+      << log;
+  EXPECT_GT(status["mesh_vertices"].get<std::size_t>(), 100u);
+  EXPECT_EQ(status["mesh_vertices"].get<std::size_t>() + status["vertices_over_cap"].get<std::size_t>(), 6475u);
+  EXPECT_EQ(srv->stop(), 0);
 }
 
 class SnapshotFailureLoopbackTest : public LoopbackFixture {};
