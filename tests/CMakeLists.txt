@@ -50,6 +50,15 @@ if(NOT MESHCAST_FUZZ)
                        ENVIRONMENT "MESHCAST_BIN_DIR=${CMAKE_BINARY_DIR}/bin;MESHCAST_TEST_DATA=${MESHCAST_TEST_DATA}")
 endif()
 
+# The wire against proto/PROTOCOL.md: a decoder written from the document alone checks every rule on
+# two cycles of meshcast-server in four settings and on meshcast-prep's .mcs; sanitizer build too.
+if(NOT MESHCAST_FUZZ)
+  add_test(NAME wire_conformance
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/proto/wire_conformance.py --bin ${CMAKE_BINARY_DIR}/bin
+                   --data ${MESHCAST_TEST_DATA})
+  set_tests_properties(wire_conformance PROPERTIES LABELS proto TIMEOUT 120)
+endif()
+
 # Deployment (issue 8): cmake --install into a prefix of the build, the installed units,
 # sd_notify, and the docker files (compose config, lint, every command line with --check).
 # The client's final snapshot on SIGTERM and SIGHUP is client_tests' StopSignalLoopbackTest.
