@@ -4,7 +4,7 @@
 An independent decoder of meshcast's wire format, written from proto/PROTOCOL.md and nothing
 else (no C++ source): it must not share a bug with proto/. It makes a .mcs of fandisk.off with
 meshcast-prep and a key pair with meshcast-keygen, then captures two cycles of meshcast-server
-on loopback multicast in a few settings and checks every rule of the document on each: the
+on loopback multicast in a few settings and checks the document's rules on each: the
 frame (§1), positions (§2), ANNOUNCE (§3), BASE and the base blob (§4), VERTICES (§5), the
 cycle (§6), the .mcs file against the wire (§7) and the signature trailer (§10).
 
@@ -13,6 +13,7 @@ datagrams the kernel lost twice in a row, which is said as such).
 """
 import argparse
 import array
+import collections
 import ctypes
 import ctypes.util
 import math
@@ -233,19 +234,22 @@ def expected_packets(a, per_packet):
 
 # §6: one cycle, B S_0 B S_1 … B S_(j-1), with every rule of §3 to §5 on its datagrams.
 def check_cycle(frames, packet_size, signed):
-    a = decode_announce(frames[0]["payload"]) if frames[0]["kind"] == ANNOUNCE else None
-    require(a is not None, "§6", "a cycle starts with ANNOUNCE")
+    require(frames[0]["kind"] == ANNOUNCE, "§6", "a cycle starts with ANNOUNCE")
+    a = decode_announce(frames[0]["payload"])
     require(len(frames) == a["packets_per_cycle"], "§6", "a cycle is packets_per_cycle datagrams", len(frames))
     capacity = packet_size - HEADER - CRC - (SIGNATURE if signed else 0)  # §1, §10
     fragment = capacity - 16
     require(a["F"] == ceil_div(a["blob_size"], fragment), "§4",
             "fragments are cut at the payload capacity less 16: F = ⌈blob size / fragment⌉", f"F = {a['F']}")
     per_packet = vertices_per_packet(capacity, a["B"])
+    cycle = expected_packets(a, per_packet)
+    require(a["P"] == sum(map(len, cycle)), "§5", "P: each chunk cut into full packets, then one with the rest",
+            f"P = {a['P']}, {per_packet} vertices a packet")
     stream = [None] * a["N"]
     features = [None] * a["N"]
     blobs = set()
     at = 0
-    for r, packets in enumerate(expected_packets(a, per_packet)):
+    for r, packets in enumerate(cycle):
         require(frames[at]["kind"] == ANNOUNCE and frames[at]["payload"] == frames[0]["payload"], "§6",
                 f"B of S_{r} starts with the same ANNOUNCE", f"sequence {at}")
         at += 1
@@ -314,6 +318,7 @@ def decode_mcs(data):
     body = data[24:24 + size]
     n = body[0]
     at = 1 + n
+    # name, box (48), B (1), four flip thresholds (16), budget, m and blob size (4 each)
     f = dict(name=body[1:at], box=struct.unpack_from("<6d", body, at), B=body[at + 48],
              flips=struct.unpack_from("<4f", body, at + 49))
     f["budget"], f["m"], blob_size = struct.unpack_from("<3I", body, at + 65)
@@ -366,7 +371,7 @@ def capture(argv, group, port, log_path):
                     if server.poll() is not None:
                         break  # it has exited and the queue is empty
                     if time.monotonic() > deadline:
-                        raise Violation("§6", f"the server sends its cycles within {SERVER_SECONDS} s")
+                        raise RuntimeError(f"meshcast-server sent no {CYCLES} cycles in {SERVER_SECONDS} s")
                     continue
                 datagrams.append(data)
                 for level, kind, value in ancillary:
@@ -390,12 +395,12 @@ def split_cycles(datagrams, drops):
         if sequence == 0:
             cycles.append([])
         elif not cycles or sequence != len(cycles[-1]):
-            raise Lost(f"sequence {sequence} after {len(cycles[-1]) - 1 if cycles else 'nothing'}; the socket "
-                       f"dropped {drops} (if 0, the server skipped datagrams: §6)")
+            raise Lost(f"sequence {sequence} follows {len(cycles[-1]) - 1 if cycles else 'nothing'}; "
+                       f"the socket counted {drops} drops")
         cycles[-1].append(data)
     if len(cycles) != CYCLES or len({len(c) for c in cycles}) != 1:
         raise Lost(f"{len(cycles)} cycles of {[len(c) for c in cycles]} datagrams for --cycles {CYCLES}; "
-                   f"the socket dropped {drops}")
+                   f"the socket counted {drops} drops")
     return cycles
 
 
@@ -423,17 +428,12 @@ def check_capture(datagrams, drops, run, key, sodium, points, mcs):
                                      f"{a['cycle_us']} µs a cycle")
 
 
-class Run:
-    def __init__(self, name, model, options, signed=False):
-        self.name, self.model, self.options, self.signed = name, model, options, signed
-        self.packet_size = int(options[options.index("--packet-size") + 1]) if "--packet-size" in options else 1200
-
-
+Run = collections.namedtuple("Run", "name model packet_size signed options")
 RUNS = [
-    Run("a: .mcs, j 3", "mcs", ["--j", "3"]),
-    Run("b: .mcs, j 3, signed", "mcs", ["--j", "3"], signed=True),
-    Run("c: mesh, B 24, 512-byte datagrams", "mesh", ["--quant-bits", "24", "--packet-size", "512", "--j", "2"]),
-    Run("d: .mcs, 65000-byte datagrams", "mcs", ["--packet-size", "65000"]),
+    Run("a: .mcs, j 3", "mcs", 1200, False, ["--j", "3"]),
+    Run("b: .mcs, j 3, signed", "mcs", 1200, True, ["--j", "3"]),
+    Run("c: mesh, B 24, 512-byte datagrams", "mesh", 512, False, ["--quant-bits", "24", "--j", "2"]),
+    Run("d: .mcs, 65000-byte datagrams", "mcs", 65000, False, []),
 ]
 LOOPBACK = "127.0.0.1"
 CYCLES = 2
@@ -472,7 +472,8 @@ def main():
             group, port = endpoint(n)
             argv = [os.path.join(args.bin, "meshcast-server"), "--model",
                     os.path.join(tmp, "fandisk.mcs") if run.model == "mcs" else mesh, "--group", f"{group}:{port}",
-                    "--interface", LOOPBACK, "--rate", str(RATE), "--cycles", str(CYCLES), *run.options]
+                    "--interface", LOOPBACK, "--rate", str(RATE), "--cycles", str(CYCLES),
+                    "--packet-size", str(run.packet_size), *run.options]
             if run.signed:
                 argv += ["--sign-key", os.path.join(tmp, "key")]
             for attempt in (1, 2):
@@ -483,9 +484,11 @@ def main():
                     break
                 except Lost as lost:
                     if attempt == 2:
-                        print(f"FAIL [{run.name}]: datagrams missing twice, not a protocol finding: {lost}")
+                        print(f"FAIL [{run.name}]: datagrams missing in both tries ({lost}): lost on loopback if "
+                              "the socket counted drops, else a server that skips sequence numbers (§6)")
                         return 1
-                    print(f"[{run.name}] datagrams missing ({lost}); once more")
+                    print(f"[{run.name}] datagrams missing ({lost}): a loaded host can lose some on loopback; "
+                          "once more")
                 except (Violation, RuntimeError) as error:
                     print(f"FAIL [{run.name}]: {error}")
                     return 1
