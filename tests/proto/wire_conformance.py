@@ -299,8 +299,12 @@ def read_off(path):
 
 def check_positions(points, wire, a):
     box, top = a["box"], (1 << a["B"]) - 1
-    require(all(box[i] <= p[i] <= box[i + 3] for p in points for i in range(3)), "§2",
-            "the announced box holds every vertex of the model")
+    low = [min(p[i] for p in points) for i in range(3)]
+    high = [max(p[i] for p in points) for i in range(3)]
+    pad = max(high[i] - low[i] for i in range(3)) * 1e-3
+    widened = tuple(low[i] - pad for i in range(3)) + tuple(high[i] + pad for i in range(3))
+    require(all(math.isclose(box[i], widened[i], rel_tol=1e-12, abs_tol=1e-12) for i in range(6)), "§2",
+            "the box is the vertices' bounding box widened by 10^-3 of its longest side", f"{box} ≠ {widened}")
     steps = [(box[i + 3] - box[i]) / top for i in range(3)]
     grid = {tuple(min(max(math.floor((p[i] - box[i]) / steps[i] + 0.5), 0), top) for i in range(3)) for p in points}
     strays = [q for q in wire if q not in grid]
