@@ -76,7 +76,10 @@ Finish RebuildThread::run(Clock::time_point start) {
   }
   common::notify_stopping();
   // On exit, whatever the reason: the last state of the model is on disk.
-  if (changed_since_snapshot()) snapshot("exit");
+  if (changed_since_snapshot())
+    snapshot("exit");
+  else if (!last_snapshot_.empty())
+    spdlog::info("snapshot (exit): {} already holds the last state", last_snapshot_);
   write_status();
   if (changed_since_snapshot()) {
     spdlog::error("exiting without the model's last state on disk: its final snapshot could not be written");

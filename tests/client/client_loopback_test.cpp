@@ -136,6 +136,10 @@ TEST_F(ServerAndClientsLoopbackTest, ThreeClientsStartedAtDifferentMomentsAllCom
     const auto latest = dir_ / name / "fandisk-latest.ply";
     ASSERT_TRUE(fs::exists(latest)) << name;
     EXPECT_LT(hausdorff(latest, reference.mesh), 0.005) << name;
+    // Nothing came after the complete snapshot: the exit writes none, and says which file holds the model.
+    const auto log = log_of(dir_ / (name + ".log"));
+    EXPECT_NE(log.find("snapshot (exit): " + (dir_ / name).string() + "/fandisk-000"), std::string::npos) << log;
+    EXPECT_NE(log.find(" already holds the last state"), std::string::npos) << log;
   }
   for (int i = 1; i < 3; ++i) {
     EXPECT_EQ(status[i]["session"], status[0]["session"]);
