@@ -93,6 +93,14 @@ inline std::string tool_name(const char* argv0) {
   return path.substr(path.find_last_of('/') + 1);
 }
 
+// CLI11's message for the arguments no option took, in the order given (its own joins them
+// backwards: "--port 5" is "5 --port").
+inline std::string unexpected_arguments(const CLI::App& app) {
+  auto unknown = app.remaining();
+  std::reverse(unknown.begin(), unknown.end());
+  return CLI::ExtrasError(unknown).what();
+}
+
 // Parses argv into `app`; false once --help has printed the help or --version the version
 // (the tool then exits 0). A bad option throws Error with CLI11's one-line message.
 template <typename Error>
@@ -109,6 +117,13 @@ bool parse_or_help(CLI::App& app, int argc, const char* const* argv) {
     return false;
   } catch (const CLI::ConfigError& e) {
     throw Error(config_error_message(e.what()));
+  } catch (const CLI::ExtrasError&) {
+    throw Error(unexpected_arguments(app));
+  } catch (const CLI::RequiredError& e) {
+    // CLI11 checks the required options before the unknown ones: "--grup x" would say
+    // "--group is required" and not name the typo.
+    if (!app.get_allow_extras() && app.remaining_size() > 0) throw Error(unexpected_arguments(app));
+    throw Error(option_error_message(e.what()));
   } catch (const CLI::ParseError& e) {
     throw Error(option_error_message(e.what()));
   }

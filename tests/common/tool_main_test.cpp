@@ -71,6 +71,25 @@ TEST(ParseOrHelp, HelpPrintsAndStopsABadOptionThrows) {
   }
 }
 
+// An argument no option takes is named, in the order given, even where a required option is
+// missing too: a typo in the required option's name is the likelier story.
+TEST(ParseOrHelp, UnexpectedArgumentsAreNamedInOrder) {
+  const auto message = [](std::vector<const char*> argv) {
+    CLI::App app{"test tool", "tool"};
+    std::string group;
+    app.add_option("--group", group, "required")->required();
+    try {
+      parse_or_help<BadUsage>(app, static_cast<int>(argv.size()), argv.data());
+    } catch (const BadUsage& e) {
+      return std::string(e.what());
+    }
+    return std::string("taken");
+  };
+  EXPECT_EQ(message({"tool", "--group", "g", "--port", "5"}), "The following arguments were not expected: --port 5");
+  EXPECT_EQ(message({"tool", "--grup", "g"}), "The following arguments were not expected: --grup g");
+  EXPECT_EQ(message({"tool"}), "--group is required");
+}
+
 TEST(VersionLine, NamesTheToolTheReleaseAndTheProtocol) {
   EXPECT_TRUE(std::regex_match(meshcast::common::version_line("meshcast-x"),
                                std::regex(R"(meshcast-x [0-9]+\.[0-9]+\.[0-9]+ \(protocol [0-9]+\))")))
