@@ -61,6 +61,13 @@ std::string unwritable_file(const std::string& path) {
   if (!folder.empty() && !std::filesystem::is_directory(folder, ec)) return "no such folder: " + folder.string();
   const std::string in = folder.empty() ? "." : folder.string();
   if (::access(in.c_str(), W_OK | X_OK) != 0) return "cannot write in " + in;
+  // access() grants root everything, even where no file can be made (/proc, /sys): a trial
+  // temporary, as write_file_atomically makes, tells.
+  std::string trial = temporary_path(path) + "-check-XXXXXX";
+  const int fd = ::mkostemp(trial.data(), O_CLOEXEC);
+  if (fd < 0) return "cannot write in " + in + ": " + std::strerror(errno);
+  ::close(fd);
+  ::unlink(trial.c_str());
   return "";
 }
 

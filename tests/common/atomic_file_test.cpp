@@ -69,6 +69,10 @@ TEST_F(AtomicFileTest, SaysBeforehandWhyAPathCannotBeWritten) {
   EXPECT_EQ(unwritable_file((dir_ / "taken").string()), "a folder, not a file");
   std::ofstream(dir_ / "plain") << "x";
   EXPECT_EQ(unwritable_file((dir_ / "plain" / "out.mcs").string()), "no such folder: " + (dir_ / "plain").string());
+  // A folder where no file can be made, though access() lets root write there; and the trial
+  // file that finds out leaves nothing behind.
+  EXPECT_NE(unwritable_file("/proc/out.prom"), "");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 2);  // taken, plain
 }
 
 // A writer killed between mkostemp and rename leaves its temporary: old ones of the same
