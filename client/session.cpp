@@ -139,7 +139,7 @@ Session::Outcome Session::handle(std::span<const std::uint8_t> datagram, Event& 
   }
   if (current_ && header.session_id == current_->id) {
     // The current session is alive: a would-be successor was a stranger.
-    if (candidate_) drop_pending();
+    if (!candidates_.empty()) drop_pending();
     return handle_current(header, frame->payload, event);
   }
   return handle_stranger(header.session_id, header, frame->payload, datagram, event);
@@ -169,21 +169,26 @@ Session::Outcome Session::handle_stranger(std::uint64_t id, const proto::Header&
     return handle_current(header, payload, event);
   }
 
-  if (announce && candidate_ != id) {
-    drop_pending();
-    candidate_ = id;
-    candidate_announce_ = std::move(announce);
-    candidate_streak_ = 0;
-    candidate_announces_ = 0;
+  auto candidate = std::find_if(candidates_.begin(), candidates_.end(), [&](const auto& c) { return c.id == id; });
+  if (candidate == candidates_.end()) {
+    if (!announce) return {Verdict::other_session};
+    if (candidates_.size() == kCandidates) {
+      // Full: the one with the shortest streak goes (the oldest of those), with what it held.
+      drop_candidate(std::min_element(candidates_.begin(), candidates_.end(),
+                                      [](const auto& l, const auto& r) { return l.streak < r.streak; }));
+    }
+    candidate = candidates_.insert(candidates_.end(), Candidate{id, std::move(*announce), 0, 0});
+    announce.reset();
+    ++candidate->announces;
+  } else if (announce) {
+    ++candidate->announces;
   }
-  if (candidate_ != id) return {Verdict::other_session};
-  if (announce) ++candidate_announces_;
-  if (++candidate_streak_ < options_.takeover_datagrams && candidate_announces_ < 2) {
+  if (++candidate->streak < options_.takeover_datagrams && candidate->announces < 2) {
     return stash(id, datagram) ? Outcome{Verdict::held} : Outcome{Verdict::dropped};
   }
   // The current session has been silent for a whole streak of the candidate's: a restart.
   event.session_changed = true;
-  const proto::Announce adopted = *candidate_announce_;
+  const proto::Announce adopted = candidate->announce;
   adopt(id, adopted, event);
   return handle_current(header, payload, event);
 }
@@ -205,10 +210,7 @@ void Session::adopt(std::uint64_t id, const proto::Announce& announce, Event& ev
   buffered_bytes_ = 0;
   state_ = SessionState::base;
   ++counters_.sessions;
-  candidate_.reset();
-  candidate_announce_.reset();
-  candidate_streak_ = 0;
-  candidate_announces_ = 0;
+  candidates_.clear();
 
   std::vector<detail::PendingDatagram> pending = std::move(pending_);
   pending_.clear();
@@ -244,7 +246,7 @@ Session::Outcome Session::handle_current(const proto::Header& header, std::span<
 // anything. Never while a would-be successor waits: each datagram of the current session
 // cancels that takeover (handle), so it must be verified.
 bool Session::holds_already(const proto::Header& header, std::span<const std::uint8_t> payload) const {
-  if (!current_ || header.session_id != current_->id || candidate_) return false;
+  if (!current_ || header.session_id != current_->id || !candidates_.empty()) return false;
   if (header.sequence >= current_->announce.packets_per_cycle) return false;
   if (header.type == proto::PacketType::base) {
     const auto fragment = proto::decode_base_fragment(payload);
@@ -466,10 +468,18 @@ void Session::drop_pending() {
   counters_.packets_other_session += pending_.size();
   pending_.clear();
   pending_bytes_ = 0;
-  candidate_.reset();
-  candidate_announce_.reset();
-  candidate_streak_ = 0;
-  candidate_announces_ = 0;
+  candidates_.clear();
+}
+
+void Session::drop_candidate(std::vector<Candidate>::iterator candidate) {
+  const std::uint64_t id = candidate->id;
+  candidates_.erase(candidate);
+  std::erase_if(pending_, [&](const detail::PendingDatagram& held) {
+    if (held.id != id) return false;
+    ++counters_.packets_other_session;
+    pending_bytes_ -= datagram_cost(held.bytes.size());
+    return true;
+  });
 }
 
 }  // namespace meshcast::client

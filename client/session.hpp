@@ -70,6 +70,7 @@ struct SessionOptions {
   // A new session takes over after this many of its datagrams (the first being its
   // announcement) arrive with none of the current session in between, or two of its
   // announcements do: a restarted server wins at once, an interleaved stranger never does.
+  // Other strangers in between do not count against it.
   std::uint32_t takeover_datagrams = 32;
   // With a verifier only datagrams signed by its key get past framing; without one the
   // signature trailer of a signed datagram is ignored (the CRC still holds).
@@ -187,10 +188,17 @@ class Session {
   std::vector<detail::PendingDatagram> pending_;          // datagrams of a session not yet adopted
   std::size_t pending_bytes_ = 0;
   std::size_t buffered_bytes_ = 0;        // early vertex packets of the current session
-  std::optional<std::uint64_t> candidate_;
-  std::optional<proto::Announce> candidate_announce_;
-  std::uint32_t candidate_streak_ = 0;
-  std::uint32_t candidate_announces_ = 0;
+  // Would-be successors of the current session, each counting its datagrams since the current
+  // one last spoke. Each has a slot of its own, so that a stream of fresh session ids (a
+  // forger's) cannot reset a real successor's count; at most kCandidates.
+  struct Candidate {
+    std::uint64_t id = 0;
+    proto::Announce announce;
+    std::uint32_t streak = 0, announces = 0;
+  };
+  static constexpr std::size_t kCandidates = 4;
+  void drop_candidate(std::vector<Candidate>::iterator candidate);
+  std::vector<Candidate> candidates_;
   SessionCounters counters_;
 };
 

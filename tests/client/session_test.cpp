@@ -396,6 +396,26 @@ TEST(SessionTest, InterleavedStrangerNeverTakesOver) {
   EXPECT_GE(session.counters().packets_other_session + 5, stranger_count);
 }
 
+// A forger's stream of fresh session ids, one announcement every few datagrams, used to reset
+// the real successor's count at each: a client whose first session was the forger's (now
+// silent) never took up the live broadcast. Each would-be successor counts on its own now.
+TEST(SessionTest, FreshStrangersDoNotHoldOffASuccessor) {
+  const auto dead = make_broadcast(make_stream(12, 900, 100, 11, "dead"), 1, 500);
+  const auto live = make_broadcast(make_stream(10, 700, 100, 12, "live"), 2, 600);
+  const auto announce = proto::encode_announce(dead.packets.announce);
+  Session session;
+  Collector c;
+  c.take(session.push(dead.cycle[0]));  // the forger's announcement, adopted; then it falls silent
+  std::uint64_t fresh = 1000;
+  for (std::size_t i = 0; i < 3 * live.cycle.size() && session.session_id() != 600u; ++i) {
+    c.take(session.push(live.cycle[i % live.cycle.size()]));
+    if (i % 8 == 7) c.take(session.push(proto::frame({proto::PacketType::announce, 0, fresh++, 0}, announce)));
+  }
+  EXPECT_EQ(session.session_id(), 600u);
+  ASSERT_NE(session.announce(), nullptr);
+  EXPECT_EQ(session.announce()->model_name, "live");
+}
+
 TEST(SessionTest, LossEstimateCountsGapsInCyclePosition) {
   const auto b = make_broadcast(make_stream(12, 900, 100, 10), 3, 17);
   Session session;
