@@ -122,7 +122,11 @@ void RebuildThread::apply(Work&& work) {
     base_at_ = now;
     ++session_serial_;
     spdlog::info("base mesh of {} complete: {} vertices, {} faces; {} vertices to come", announce_.model_name,
-                 announce_.base_vertices, announce_.base_faces, announce_.stream_vertices);
+                 base.n_vertices(), base.n_faces(), announce_.stream_vertices);
+    // Faces OpenMesh refused (a non-manifold or hostile blob): the mesh lacks them.
+    if (base.n_faces() < announce_.base_faces)
+      spdlog::warn("base mesh of {}: {} of its {} faces refused (not manifold)", announce_.model_name,
+                   announce_.base_faces - base.n_faces(), announce_.base_faces);
     snapshot("base", base);
     if (const std::uint64_t total = std::uint64_t{announce_.base_vertices} + announce_.stream_vertices;
         total > rebuilder_.max_vertices())

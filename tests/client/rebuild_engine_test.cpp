@@ -327,6 +327,22 @@ TEST(RebuildEngine, ReplayRebuildsTheMeshWithItsUnfoldings) {
   EXPECT_TRUE(bench::same_mesh(lean, engine.mesh()));
 }
 
+// A base blob whose faces OpenMesh refuses (here the same edge in four faces, over and over)
+// is counted, not one line per face on stderr: 25 forged datagrams once made 2M of them.
+TEST(RebuildEngine, RefusedBaseFacesAreCountedQuietly) {
+  proto::BaseMesh base;
+  base.positions = {{0, 0, 0}, {100, 0, 0}, {0, 100, 0}, {0, 0, 100}, {100, 100, 100}, {50, 0, 100}};
+  base.feature_vertex.assign(base.positions.size(), false);
+  for (int i = 0; i < 500; ++i)
+    for (std::uint32_t c = 2; c < 6; ++c) base.faces.push_back({0, 1, c});
+  std::size_t rejected = 0;
+  ::testing::internal::CaptureStderr();
+  const Mesh mesh = geometry::to_mesh(base, proto::Quantizer(proto::Box{{0, 0, 0}, {1, 1, 1}}, 16), &rejected);
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(mesh.n_faces() + rejected, base.faces.size());
+  EXPECT_GT(rejected, 1000u);
+}
+
 TEST(RebuildEngine, HostilePointsNeverBreakTheMesh) {
   const Model& m = model("fandisk");
   const auto& s = m.decomposition.stream;
