@@ -109,7 +109,7 @@ std::optional<Work> RebuildThread::next_piece() {
 void RebuildThread::apply(Work&& work) {
   const auto now = Clock::now();
   if (work.event.session_changed) {
-    spdlog::info("session changed to {}", work.announce ? work.announce->model_name : std::string("?"));
+    session_changes_.changed(work.announce ? work.announce->model_name : std::string("?"), now);
     // The old model's final snapshot, before the rebuild starts over.
     if (rebuilder_.has_mesh() && changed_since_snapshot()) snapshot("session changed");
     base_at_.reset();

@@ -17,6 +17,7 @@
 #include "client/rebuilder.hpp"
 #include "client/receiver.hpp"
 #include "client/refusal_watch.hpp"
+#include "client/session_change_log.hpp"
 #include "client/silence_watch.hpp"
 #include "client/snapshot_writer.hpp"
 #include "client/status_writer.hpp"
@@ -89,6 +90,7 @@ class RebuildThread {
   std::optional<Clock::time_point> warned_at_;
   std::optional<SilenceWatch> silence_;  // from run()
   RefusalWatch refusals_{kRefusalWarning, std::chrono::minutes(5)};
+  SessionChangeLog session_changes_;
   std::uint64_t session_serial_ = 0;  // one per base mesh built
   std::optional<std::pair<std::uint64_t, std::uint64_t>> snapshot_of_;  // session serial, vertices applied
   std::string last_snapshot_;
