@@ -1,30 +1,11 @@
 #include "common/base_mesh.hpp"
 
-#include <OpenMesh/Core/System/omstream.hh>
+#include "common/openmesh_quiet.hpp"
 
 namespace meshcast::geometry {
 
-namespace {
-
-// OpenMesh writes a line to omerr ("PolyMeshT::add_face: complex edge") for each face it
-// refuses: a hostile base blob of 2M faces made 2M lines. The refused faces are counted instead.
-class OpenMeshErrorsOff {
- public:
-  OpenMeshErrorsOff() : was_enabled_(omerr().is_enabled()) { omerr().disable(); }
-  ~OpenMeshErrorsOff() {
-    if (was_enabled_) omerr().enable();
-  }
-  OpenMeshErrorsOff(const OpenMeshErrorsOff&) = delete;
-  OpenMeshErrorsOff& operator=(const OpenMeshErrorsOff&) = delete;
-
- private:
-  bool was_enabled_;
-};
-
-}  // namespace
-
 Mesh to_mesh(const proto::BaseMesh& base, const proto::Quantizer& quantizer, std::size_t* rejected) {
-  const OpenMeshErrorsOff quiet;
+  const OpenMeshQuiet quiet;  // faces OpenMesh refuses are counted, not one stderr line each
   Mesh mesh;
   std::vector<Mesh::VertexHandle> vertices;
   vertices.reserve(base.positions.size());

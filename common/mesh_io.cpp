@@ -8,9 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
 #include <span>
-#include <sstream>
 #include <vector>
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
@@ -18,39 +16,12 @@
 #include "common/atomic_file.hpp"
 #include "common/mesh_formats/polygon_soup.hpp"
 #include "common/mesh_formats/text_tokens.hpp"
+#include "common/openmesh_quiet.hpp"
 #include "common/read_file.hpp"
 
 namespace meshcast::geometry {
 
 namespace {
-
-// OpenMesh reports what it refuses only on its error stream omerr(), which writes to std::cerr,
-// and announces each file it writes on its log stream omlog() ("[OBJWriter] : write file").
-// While the mesh is built or written, std::cerr's buffer is swapped for a string so the
-// complaints stay out of the log (the caller reports one clear line instead), and omlog is
-// switched off. (omerr's own connect/disconnect leaks a target per call.)
-class OpenMeshQuiet {
- public:
-  OpenMeshQuiet() : log_was_enabled_(omlog().is_enabled()) {
-    omerr().flush();
-    omlog().flush();
-    omlog().disable();
-    previous_ = std::cerr.rdbuf(captured_.rdbuf());
-  }
-  ~OpenMeshQuiet() {
-    omerr().flush();
-    omlog().flush();
-    if (log_was_enabled_) omlog().enable();
-    std::cerr.rdbuf(previous_);
-  }
-  OpenMeshQuiet(const OpenMeshQuiet&) = delete;
-  OpenMeshQuiet& operator=(const OpenMeshQuiet&) = delete;
-
- private:
-  bool log_was_enabled_;
-  std::ostringstream captured_;
-  std::streambuf* previous_ = nullptr;
-};
 
 bool zero_area(const Point& a, const Point& b, const Point& c) {
   const double longest = std::max({(b - a).sqrnorm(), (c - b).sqrnorm(), (a - c).sqrnorm()});
