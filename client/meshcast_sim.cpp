@@ -181,6 +181,7 @@ int run(const Options& o) {
   j["flips"] = s.flips;
   j["unfolded"] = s.unfolded;
   j["grid_coarsened"] = s.grid_coarsened;
+  j["grid_refined"] = s.grid_refined;
   j["coincident"] = s.coincident;
   j["rejected"] = s.rejected;
   j["outside_box"] = s.outside_box;

@@ -25,6 +25,13 @@ constexpr double kMinShare = 1e-8;
 // before a face is listed (its bounding box's voxels), so one huge face cannot overshoot it.
 constexpr std::size_t kGridEntriesPerFace = 16;
 
+// The grid's resolution is for this many times the faces the mesh has (at most the expected
+// final count), and is made finer each time the mesh outgrows it: so an announced count, which
+// a forger sets at no cost, sizes nothing until the faces are there (one triangle under the
+// default vertex cap was listed in 840k voxels: 7 s and 142 MiB from two datagrams). Answers
+// are exact at any resolution, so this changes speed, never the mesh.
+constexpr std::size_t kGridFacesAhead = 4;
+
 // The triangle with cross product `cross` faces like `parent` (a cross product too) and
 // keeps a positive share of its area, and has a real area against its longest side.
 bool keeps_orientation(const Point& parent, const Point& u, const Point& v, const Point& w) {
@@ -82,10 +89,13 @@ RebuildEngine::RebuildEngine(Mesh base, const proto::Box& box, const proto::Flip
   // Euler: a closed mesh of V vertices has about 3V edges and 2V faces.
   mesh_.reserve(expected, 3 * expected + 16, 2 * expected + 16);
   const auto size = geometry::surface_size(mesh_);
-  grid_ = geometry::VoxelGrid(grid_box(box, mesh_), size.area, size.perimeter, 2 * expected);
-  grid_.reserve(2 * expected);
+  grid_box_ = grid_box(box, mesh_);
+  final_faces_ = 2 * expected;
+  grid_faces_ = std::min(final_faces_, kGridFacesAhead * std::max<std::size_t>(mesh_.n_faces(), 1));
+  grid_ = geometry::VoxelGrid(grid_box_, size.area, size.perimeter, grid_faces_);
+  grid_.reserve(grid_faces_);
   grid_.add_all(mesh_);
-  grid_entry_cap_ = kGridEntriesPerFace * 2 * expected;
+  grid_entry_cap_ = kGridEntriesPerFace * final_faces_;
   for (auto f : mesh_.faces()) set_normal(f);
   for (auto e : mesh_.edges())
     if (mesh_.status(e).feature()) ++feature_edges_;
@@ -422,6 +432,21 @@ void RebuildEngine::update_grid() {
     grid_.move(id, {mesh_.point(t.corners[0]), mesh_.point(t.corners[1]), mesh_.point(t.corners[2])}, at);
   }
   touched_.clear();
+  if (mesh_.n_faces() > grid_faces_ && grid_faces_ < final_faces_) refine_grid();
+}
+
+// The resolution rule for kGridFacesAhead × the faces there are, on the mesh as it is now (its
+// area, and its sides for the sliver floor): every face listed anew, if that is finer than now.
+void RebuildEngine::refine_grid() {
+  grid_faces_ = std::min(final_faces_, kGridFacesAhead * mesh_.n_faces());
+  const auto size = geometry::surface_size(mesh_);
+  const double cell = geometry::VoxelGrid::cell_size_for(grid_box_, size.area, size.perimeter, grid_faces_);
+  if (!(cell < grid_.cell_size())) return;
+  grid_ = geometry::VoxelGrid(grid_box_, cell);
+  grid_.reserve(grid_faces_);
+  grid_.fill(mesh_);
+  ++stats_.grid_refined;
+  while (grid_.entries() > grid_entry_cap_ && grid_.coarsen(mesh_)) ++stats_.grid_coarsened;
 }
 
 // Coarsens the grid until the bounding box of a face with corners `at` fits under the entry

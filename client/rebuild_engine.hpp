@@ -35,6 +35,7 @@ struct EngineStats {
   std::size_t edge_splits = 0;     // normal vertices that split a non-feature edge (closest point on an edge)
   std::size_t unfolded = 0;        // folded patches re-triangulated (fold_repair.hpp)
   std::size_t grid_coarsened = 0;  // times the voxel grid doubled its voxel edge (its entry cap)
+  std::size_t grid_refined = 0;    // times it was made finer for the faces the mesh has grown to
 };
 
 // One topological change as the engine made it on OpenMesh; see RebuildEngine::record_ops.
@@ -83,8 +84,11 @@ struct StreamPoint {
 // vertices) + 64 (`rejected`). Per vertex of the rebuilt mesh: OpenMesh's arrays take
 // 228 bytes (vertex 32, 3 edges × (2 halfedges × 20 + 4), 2 faces × 32 with the normal),
 // the voxel grid about 20 (block lists, and the hash table of their heads; 248 in all on the
-// 1M stream); see memory_bytes(). The grid's lists never hold more than 16 entries per
-// expected face: past that it doubles its voxel edge (a hostile stream's huge faces).
+// 1M stream); see memory_bytes(). The grid's resolution is for 4 × the faces the mesh has,
+// up to the expected final count, and is made finer as it grows: an announced count alone
+// sizes no memory (the reservations are address space until used). The grid's lists never
+// hold more than 16 entries per expected face: past that it doubles its voxel edge (a hostile
+// stream's huge faces).
 class RebuildEngine {
  public:
   RebuildEngine(geometry::Mesh base, const proto::Box& box, const proto::FlipParams& params,
@@ -95,6 +99,7 @@ class RebuildEngine {
   void insert_batch(std::span<const StreamPoint> points);
 
   const geometry::Mesh& mesh() const { return mesh_; }
+  const geometry::VoxelGrid& grid() const { return grid_; }
   const EngineStats& stats() const { return stats_; }
   std::size_t memory_bytes() const;
   std::size_t feature_edge_count() const { return feature_edges_; }
@@ -120,6 +125,7 @@ class RebuildEngine {
   void touch(geometry::Mesh::FaceHandle f, bool listed);
   void update_grid();
   bool coarsen_grid_for(const std::array<geometry::Point, 3>& at);
+  void refine_grid();
   void set_normal(geometry::Mesh::FaceHandle f);
   bool coincides(const geometry::Point& p, geometry::Mesh::VertexHandle v) const;
 
@@ -132,6 +138,9 @@ class RebuildEngine {
   double coincident_sq_ = 0;
   std::size_t vertex_cap_ = 0;
   std::size_t grid_entry_cap_ = 0;
+  proto::Box grid_box_;
+  std::size_t final_faces_ = 0;  // the faces expected once every announced vertex is in
+  std::size_t grid_faces_ = 0;   // the faces the grid's resolution is for, at most final_faces_
   std::size_t feature_edges_ = 0;
   // Reused on every insertion: nothing is allocated per point once they have grown.
   std::vector<geometry::Mesh::EdgeHandle> queue_;

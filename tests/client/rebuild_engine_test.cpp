@@ -1,6 +1,7 @@
 // Guards the rebuild engine (issue 4): lossless and lossy rebuild quality on real models, feature edges, order
 // independence, hostile points, ROI, memory.
 #include "client/rebuild_engine.hpp"
+#include "client/rebuilder.hpp"
 
 #include <gtest/gtest.h>
 
@@ -464,6 +465,47 @@ TEST(RebuildEngine, GrowingFacesCoarsenTheGrid) {
   EXPECT_TRUE(mesh_is_valid(engine.mesh()));
   EXPECT_GT(engine.stats().grid_coarsened, 0u);
   EXPECT_LT(engine.memory_bytes(), std::size_t{16} << 20);
+}
+
+// A forged announcement (PROTOCOL §8) sizes nothing by itself: one triangle across the box under
+// the client's whole vertex cap took 7 s and 142 MiB before its first insertion, listed in 840k
+// voxels of a grid made for 16.8M faces. The grid now follows the faces there are.
+TEST(RebuildEngine, AnAnnouncedCountAloneSizesNoGrid) {
+  Mesh tri;
+  const auto a = tri.add_vertex(Point(0, 0, 0)), b = tri.add_vertex(Point(1, 0, 0)), c = tri.add_vertex(Point(0, 1, 0));
+  tri.add_face(a, b, c);
+  proto::Box box;
+  box.max = {1, 1, 1};
+  RebuildEngine engine(tri, box, proto::FlipParams{}, client::Rebuilder::kDefaultMaxVertices);
+  std::printf("one triangle under %zu announced: %zu bytes\n", client::Rebuilder::kDefaultMaxVertices,
+              engine.memory_bytes());
+  EXPECT_LT(engine.memory_bytes(), std::size_t{1} << 20);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0, 0.5);
+  for (int i = 0; i < 200; ++i) engine.insert(Point(u(rng), u(rng), 0), false);
+  EXPECT_GT(engine.stats().grid_refined, 0u);
+  EXPECT_TRUE(mesh_is_valid(engine.mesh()));
+}
+
+// The grid is made finer as the mesh grows, up to the resolution for the announced count: an
+// announcement of far more vertices than come (forged, or a --max-vertices cap) ends on a finer
+// grid than the true count, and the mesh is the same face for face (the answers are exact).
+TEST(RebuildEngine, TheAnnouncedCountNeverChangesTheMesh) {
+  const Model& m = model("bunny00");
+  const auto& s = m.decomposition.stream;
+  const proto::Quantizer q(s.box, s.quant_bits);
+  const auto points = received(s, 0, 1);
+  auto exact = make_engine(s);
+  RebuildEngine overstated(geometry::to_mesh(s.base, q), s.box, s.flip, client::Rebuilder::kDefaultMaxVertices);
+  feed(exact, points);
+  feed(overstated, points);
+  EXPECT_GT(exact.stats().grid_refined, 0u);
+  EXPECT_LT(overstated.grid().cell_size(), 0.75 * exact.grid().cell_size());
+  ASSERT_EQ(exact.mesh().n_faces(), overstated.mesh().n_faces());
+  ASSERT_EQ(exact.mesh().n_vertices(), overstated.mesh().n_vertices());
+  for (auto f : exact.mesh().faces())
+    ASSERT_EQ(geometry::face_corners(exact.mesh(), f), geometry::face_corners(overstated.mesh(), f));
+  for (auto v : exact.mesh().vertices()) ASSERT_EQ(exact.mesh().point(v), overstated.mesh().point(v));
 }
 
 TEST(RebuildEngine, RegionOfInterestDiscardsOutsidePoints) {
