@@ -206,7 +206,6 @@ void Session::adopt(std::uint64_t id, const proto::Announce& announce, Event& ev
   current_->id = id;
   current_->announce = announce;
   current_->have_fragment.assign(announce.base_fragments, false);
-  current_->have_packet.assign(announce.vertex_packets, false);
   buffered_bytes_ = 0;
   state_ = SessionState::base;
   ++counters_.sessions;
@@ -434,13 +433,13 @@ Session::Outcome Session::check_vertices(const proto::VertexPacket& p) const {
   if (end > a.stream_vertices) return mismatch;
   // A packet never straddles two chunks.
   if (p.first_rank / a.chunk_size != p.chunk_index || (end - 1) / a.chunk_size != p.chunk_index) return mismatch;
-  if (c.have_packet[p.packet_index]) return {Verdict::duplicate};
+  if (c.have_packet.contains(p.packet_index)) return {Verdict::duplicate};
   return {Verdict::accepted};
 }
 
 void Session::mark(const proto::VertexPacket& packet) {
   detail::SessionProgress& c = *current_;
-  c.have_packet[packet.packet_index] = true;
+  c.have_packet.insert(packet.packet_index);
   ++c.packets_held;
   c.vertices_held += packet.vertices.size();
 }

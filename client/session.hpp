@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "client/packet_set.hpp"
 #include "common/signing.hpp"
 #include "proto/announce.hpp"
 #include "proto/base_fragment.hpp"
@@ -115,7 +116,7 @@ struct SessionProgress {
   std::uint32_t fragment_size = 0;      // learnt from the first non-last fragment; all must agree
   std::uint32_t last_offset = 0;        // of the last fragment, once held
   std::uint64_t fragment_mismatches = 0;
-  std::vector<bool> have_packet;
+  PacketSet have_packet;
   std::uint32_t packets_held = 0;
   std::uint64_t vertices_held = 0;
   std::vector<EarlyPacket> early;  // vertex packets waiting for the base mesh (in_turn: for their turn)
