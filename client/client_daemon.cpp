@@ -57,7 +57,9 @@ int run_client(const ClientOptions& options) {
       } else if (number == SIGUSR2) {
         spdlog::info("signal {} ({}): ignored, SIGUSR1 asks for a snapshot", number, strsignal(number));
       } else {
-        spdlog::info("signal {} ({}): writing the final snapshot and stopping", number, strsignal(number));
+        // Only "stopping": the rebuild thread, which knows whether there is a model to write,
+        // says at exit what it wrote (snapshot (exit): ...).
+        spdlog::info("signal {} ({}): stopping", number, strsignal(number));
         flags.stop = true;
       }
       do_signal();

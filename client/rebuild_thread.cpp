@@ -75,10 +75,14 @@ Finish RebuildThread::run(Clock::time_point start) {
     }
   }
   common::notify_stopping();
-  // On exit, whatever the reason: the last state of the model is on disk.
-  if (changed_since_snapshot())
+  // On exit, whatever the reason: the last state of the model is on disk, and one line says
+  // where, or that there is no model yet.
+  if (!rebuilder_.has_mesh())
+    spdlog::info("snapshot (exit): none to write, no base mesh yet (state {}){}", state(),
+                 last_snapshot_.empty() ? "" : "; " + last_snapshot_ + " holds an earlier session's model");
+  else if (changed_since_snapshot())
     snapshot("exit");
-  else if (!last_snapshot_.empty())
+  else
     spdlog::info("snapshot (exit): {} already holds the last state", last_snapshot_);
   write_status();
   if (changed_since_snapshot()) {

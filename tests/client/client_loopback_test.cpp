@@ -1,5 +1,5 @@
-// Guards the daemons together on loopback multicast: late tune-in, loss, server restart, SIGTERM, noise, a rebuild
-// that falls behind, and a status file that cannot be rewritten for a while.
+// Guards the daemons together on loopback multicast: late tune-in, loss, server restart, SIGTERM (with a model and
+// before one), noise, a rebuild that falls behind, and a status file that cannot be rewritten for a while.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -230,6 +231,23 @@ TEST_P(StopSignalLoopbackTest, DuringTheBuildItLeavesAValidFinalSnapshot) {
   EXPECT_EQ(snapshot.mesh.n_vertices(), last["mesh_vertices"].get<std::size_t>());
   EXPECT_GT(snapshot.mesh.n_vertices(), 1000u);
   EXPECT_EQ(srv->stop(), 0);
+}
+
+// No server: a stop before any base mesh says so, and writes nothing, rather than promise a
+// final snapshot that never comes.
+TEST_P(StopSignalLoopbackTest, BeforeTheBaseMeshItSaysThereIsNothingToWrite) {
+  auto cl = client("c", {"--timeout", "60s"});
+  const auto status = wait_status(dir_ / "c.json", [](const auto&) { return true; }, 10s);
+  ASSERT_EQ(status["state"], "listening") << log_of(dir_ / "c.log");
+  EXPECT_EQ(cl->stop(GetParam()), 0);
+  const std::string log = log_of(dir_ / "c.log");
+  EXPECT_NE(log.find("signal " + std::to_string(GetParam()) + " (" + strsignal(GetParam()) + "): stopping\n"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("snapshot (exit): none to write, no base mesh yet (state listening)\n"), std::string::npos)
+      << log;
+  EXPECT_EQ(log.find("final snapshot"), std::string::npos) << log;
+  EXPECT_TRUE(!fs::exists(dir_ / "c") || fs::is_empty(dir_ / "c"));
 }
 
 class NoiseLoopbackTest : public LoopbackFixture {
