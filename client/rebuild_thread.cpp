@@ -75,6 +75,7 @@ Finish RebuildThread::run(Clock::time_point start) {
     }
   }
   common::notify_stopping();
+  session_changes_.flush();
   // On exit, whatever the reason: the last state of the model is on disk, and one line says
   // where, or that there is no model yet.
   if (!rebuilder_.has_mesh())
@@ -247,6 +248,7 @@ void RebuildThread::write_status() {
   warn_if_silent(view);
   rejoin_if_silent(view);
   warn_if_refused(view);
+  session_changes_.tick();  // a storm that stopped: its last minute's count
   if (status_.enabled()) {
     std::string error;
     if (status_.write(r, &error))

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 
 namespace meshcast::client {
 
@@ -17,8 +18,14 @@ class SessionChangeLog {
 
   // A change to the session of `model`, at `now`.
   void changed(const std::string& model, Clock::time_point now = Clock::now());
+  // Called now and then: a minute that is over logs its count, though no change came after it.
+  void tick(Clock::time_point now = Clock::now());
+  // At exit: the count of the minute not yet over.
+  void flush(Clock::time_point now = Clock::now());
 
  private:
+  void close_minute(std::string_view when);
+
   std::optional<Clock::time_point> minute_;  // start of the current minute's count
   unsigned in_minute_ = 0;
   std::uint64_t unlogged_ = 0;  // changes of the current minute past kPerMinute
