@@ -50,6 +50,7 @@ void Intake::update_view(std::chrono::steady_clock::time_point now) {
   view_.counters = session_.counters();
   view_.state = session_.state();
   view_.vertices_received = session_.vertices_received();
+  view_.session_bytes = session_.memory_bytes();
   if (view_.id != session_.session_id()) {
     view_.id = session_.session_id();
     const auto* a = session_.announce();

@@ -37,6 +37,7 @@ struct SessionView {
   std::uint64_t vertices_total = 0;
   std::optional<std::chrono::steady_clock::time_point> first_packet, last_packet;
   std::uint64_t queue_drops = 0;
+  std::size_t session_bytes = 0;  // Session::memory_bytes()
 };
 
 // When the queue is full the datagram is dropped before the session sees it, so it is not

@@ -225,6 +225,7 @@ StatusReport RebuildThread::report(const SessionView& view) const {
   r.packets_unsigned = k.packets_unsigned;
   r.packets_forged = k.packets_forged;
   r.queue_drops = view.queue_drops;
+  r.session_bytes = view.session_bytes;
   r.kernel_drops = receiver_.kernel_drops();
   r.rejoins = receiver_.reopens();
   r.snapshots_written = snapshots_.written();

@@ -81,6 +81,13 @@ std::uint32_t Session::base_fragments_received() const {
   return state_ == SessionState::base ? current_->fragments_held : current_->announce.base_fragments;
 }
 
+std::size_t Session::memory_bytes() const {
+  std::size_t bytes = buffered_bytes();
+  if (current_)
+    bytes += current_->blob.capacity() + current_->have_fragment.capacity() / 8 + current_->have_packet.memory_bytes();
+  return bytes;
+}
+
 Event Session::release_held() {
   Event event;
   event.verdict = Verdict::accepted;

@@ -63,6 +63,7 @@ nlohmann::json to_json(const StatusReport& r) {
   j["snapshots_written"] = r.snapshots_written;
   j["last_snapshot"] = r.last_snapshot;
   j["memory_bytes"] = r.memory_bytes;
+  j["session_bytes"] = r.session_bytes;
   j["seconds_to_first_packet"] = optional_number(r.seconds_to_first_packet);
   j["seconds_to_base"] = optional_number(r.seconds_to_base);
   j["seconds_to_complete"] = optional_number(r.seconds_to_complete);
@@ -109,6 +110,9 @@ std::string to_prometheus(const StatusReport& r) {
   counter("rejoins_total", "Fresh sockets that joined the group while the broadcast was quiet.", r.rejoins);
   counter("snapshots_written_total", "Snapshot files written.", r.snapshots_written);
   gauge("memory_bytes", "Rebuild engine memory estimate.", static_cast<double>(r.memory_bytes));
+  gauge("session_bytes",
+        "Bytes the session holds: early datagrams (up to --buffer), the base mesh being collected, and what it has.",
+        static_cast<double>(r.session_bytes));
   if (const auto s = r.seconds_to_first_packet) gauge("seconds_to_first_packet", "Start to first datagram.", *s);
   if (r.seconds_to_base) gauge("seconds_to_base", "Start to base mesh complete.", *r.seconds_to_base);
   if (r.seconds_to_complete) gauge("seconds_to_complete", "Start to model complete.", *r.seconds_to_complete);

@@ -38,6 +38,7 @@ struct StatusReport {
   std::uint64_t snapshots_written = 0;
   std::string last_snapshot;
   std::uint64_t memory_bytes = 0;            // engine estimate
+  std::uint64_t session_bytes = 0;           // what the session holds (Session::memory_bytes)
   // Since the client started; nullopt until it happens.
   std::optional<double> seconds_to_first_packet, seconds_to_base, seconds_to_complete;
   // Unix times in seconds.

@@ -134,6 +134,7 @@ TEST_F(ServerAndClientsLoopbackTest, ThreeClientsStartedAtDifferentMomentsAllCom
     EXPECT_GE(s["seconds_to_complete"].get<double>(), s["seconds_to_base"].get<double>()) << name;
     EXPECT_EQ(s["packets_invalid"], 0) << name;
     EXPECT_EQ(s["queue_drops"], 0) << name;
+    EXPECT_GT(s["session_bytes"].get<std::size_t>(), 0u) << name;  // what it has of the session: its bitmaps
     const auto latest = dir_ / name / "fandisk-latest.ply";
     ASSERT_TRUE(fs::exists(latest)) << name;
     EXPECT_LT(hausdorff(latest, reference.mesh), 0.005) << name;

@@ -317,6 +317,46 @@ TEST(SessionTest, EarlyPacketsAreBufferedUpToTheCapThenComeAgain) {
   EXPECT_EQ(session.buffered_bytes(), 0u);
 }
 
+// memory_bytes (the status's session_bytes) counts what is held for later: datagrams before the
+// announcement, early vertex packets, the base mesh being collected; once the base mesh is
+// built and the early packets handed out, only the bitmaps of what the session has are left.
+TEST(SessionTest, MemoryBytesGrowWithHeldPacketsAndFallBackOnceTheBaseArrives) {
+  const auto b = make_broadcast(make_stream(12, 2000, 100, 4), 1, 11);
+  ASSERT_GT(b.packets.announce.base_fragments, 1u);
+  Session announced;
+  announced.push(b.cycle[0]);
+  const std::size_t floor = announced.memory_bytes();
+  EXPECT_GT(floor, 0u);
+  EXPECT_LT(floor, 64u);  // the fragment bitmap; the packet bitmap has no page yet
+
+  // Tuned in at the vertex packets: each is held until the announcement, which makes it an early one.
+  Session session;
+  EXPECT_EQ(session.memory_bytes(), 0u);
+  std::size_t last = 0;
+  for (std::size_t i = 0; i < b.cycle.size(); ++i) {
+    if (b.types[i] != proto::PacketType::vertices) continue;
+    EXPECT_EQ(session.push(b.cycle[i]).verdict, Verdict::held);
+    EXPECT_GT(session.memory_bytes(), last) << "datagram " << i;
+    last = session.memory_bytes();
+  }
+  session.push(b.cycle[0]);
+  ASSERT_EQ(session.state(), SessionState::base);
+  const std::size_t early = session.memory_bytes();
+  EXPECT_GT(early, floor);
+  // The base mesh being collected: its whole blob from the first fragment on.
+  bool based = false;
+  for (std::size_t i = 1; i < b.cycle.size() && !based; ++i) {
+    if (b.types[i] != proto::PacketType::base) continue;
+    based = session.push(b.cycle[i]).base.has_value();
+    if (!based) EXPECT_GE(session.memory_bytes(), early + b.packets.announce.base_blob_size);
+  }
+  ASSERT_TRUE(based);
+  EXPECT_EQ(session.state(), SessionState::complete);
+  // The fragment bitmap and the packet bitmap's one page (client/packet_set.hpp).
+  EXPECT_GT(session.memory_bytes(), floor + PacketSet::kPageBits / 8);
+  EXPECT_LT(session.memory_bytes(), floor + 1024);
+}
+
 // A buffer smaller than the base mesh can never hold it: its announcements are valid, so they
 // count as over the buffer (not as invalid), and the session says how big the base mesh is.
 TEST(SessionTest, ABaseMeshLargerThanTheBufferIsCountedAsOverTheBuffer) {

@@ -170,6 +170,8 @@ TEST_F(SnapshotWriterTest, StatusJsonAndMetricsCarryTheDesignFields) {
   r.updated_at = 1700000001.5;
   r.last_packet_at = 1700000001.25;
   r.vertices_over_cap = 3;
+  r.memory_bytes = 1 << 20;
+  r.session_bytes = 4096;
   const std::string status = (dir_ / "status.json").string();
   const std::string metrics = (dir_ / "client.prom").string();
   StatusWriter writer(status, metrics);
@@ -180,7 +182,7 @@ TEST_F(SnapshotWriterTest, StatusJsonAndMetricsCarryTheDesignFields) {
   for (const char* field : {"session", "state", "vertices_inserted", "vertices_total", "packets_received",
                             "packets_duplicate", "packets_invalid", "packets_lost_estimate", "seconds_to_first_packet",
                             "seconds_to_base", "seconds_to_complete", "queue_drops", "started_at", "updated_at", "last_packet_at",
-                            "vertices_over_cap"})
+                            "vertices_over_cap", "memory_bytes", "session_bytes"})
     EXPECT_TRUE(j.contains(field)) << field;
   EXPECT_EQ(j["state"], "building");
   EXPECT_EQ(j["vertices_total"], 20);
@@ -189,6 +191,7 @@ TEST_F(SnapshotWriterTest, StatusJsonAndMetricsCarryTheDesignFields) {
   EXPECT_EQ(j["started_at"], "2023-11-14T22:13:20.000Z");
   EXPECT_EQ(j["last_packet_at"], "2023-11-14T22:13:21.250Z");
   EXPECT_EQ(j["vertices_over_cap"], 3);
+  EXPECT_EQ(j["session_bytes"], 4096);
   EXPECT_EQ(j["version"], common::release());
   std::ifstream prom(metrics);
   std::stringstream text;
@@ -200,6 +203,9 @@ TEST_F(SnapshotWriterTest, StatusJsonAndMetricsCarryTheDesignFields) {
   EXPECT_NE(text.str().find("meshcast_client_last_packet_timestamp_seconds 1700000001.25\n"),
             std::string::npos);
   EXPECT_NE(text.str().find("meshcast_client_vertices_over_cap 3\n"), std::string::npos);
+  EXPECT_NE(text.str().find("# HELP meshcast_client_session_bytes Bytes the session holds: "), std::string::npos);
+  EXPECT_NE(text.str().find("meshcast_client_session_bytes 4096\n"), std::string::npos);
+  EXPECT_NE(text.str().find("meshcast_client_memory_bytes 1048576\n"), std::string::npos);
   EXPECT_NE(text.str().find("meshcast_client_build_info{version=\"" + std::string(common::release()) +
                             "\",protocol=\"1\"} 1\n"),
             std::string::npos)
