@@ -36,6 +36,7 @@ RebuildThread::RebuildThread(const ClientOptions& options, WorkQueue& queue, con
 Finish RebuildThread::run(Clock::time_point start) {
   start_ = start;
   silence_.emplace(start, kSilenceWarning);
+  forgeries_.emplace(start, kForgeryWarningEvery);
   started_at_ = unix_now() - std::chrono::duration<double>(Clock::now() - start).count();
   next_status_ = start_;
   next_snapshot_ = options_.snapshot_every ? start_ + *options_.snapshot_every : Clock::time_point::max();
@@ -249,6 +250,7 @@ void RebuildThread::write_status() {
   warn_if_silent(view);
   rejoin_if_silent(view);
   warn_if_refused(view);
+  warn_if_forged(view);
   session_changes_.tick();  // a storm that stopped: its last minute's count
   if (status_.enabled()) {
     std::string error;
@@ -305,6 +307,10 @@ void RebuildThread::warn_if_silent(const SessionView& view) {
 
 void RebuildThread::warn_if_refused(const SessionView& view) {
   if (const auto line = refusals_.update(view.state, view.counters, Clock::now())) spdlog::warn("{}", *line);
+}
+
+void RebuildThread::warn_if_forged(const SessionView& view) {
+  if (const auto line = forgeries_->update(view.counters.packets_forged, Clock::now())) spdlog::warn("{}", *line);
 }
 
 // An interface deleted and made again (a VPN's tun, a USB adapter) takes the socket's

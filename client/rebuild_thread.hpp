@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "client/client_options.hpp"
+#include "client/forgery_watch.hpp"
 #include "client/intake.hpp"
 #include "client/rebuilder.hpp"
 #include "client/receiver.hpp"
@@ -62,6 +63,7 @@ class RebuildThread {
   void warn_if_silent(const SessionView& view);
   void rejoin_if_silent(const SessionView& view);
   void warn_if_refused(const SessionView& view);
+  void warn_if_forged(const SessionView& view);
   Clock::duration rejoin_wait() const;
 
   static constexpr std::size_t kSlice = 16;  // vertex packets per piece
@@ -71,6 +73,8 @@ class RebuildThread {
   static constexpr auto kFirstRejoin = std::chrono::seconds(5);
   // Datagrams refused this long with no session adopted: a tune-in waits at most a segment.
   static constexpr auto kRefusalWarning = std::chrono::seconds(10);
+  // Forgeries in any state: a count at most this often (a flood is thousands a second).
+  static constexpr auto kForgeryWarningEvery = std::chrono::minutes(1);
 
   const ClientOptions& options_;
   WorkQueue& queue_;
@@ -90,6 +94,7 @@ class RebuildThread {
   std::optional<Clock::time_point> warned_at_;
   std::optional<SilenceWatch> silence_;  // from run()
   RefusalWatch refusals_{kRefusalWarning, std::chrono::minutes(5)};
+  std::optional<ForgeryWatch> forgeries_;  // from run()
   SessionChangeLog session_changes_;
   std::uint64_t session_serial_ = 0;  // one per base mesh built
   std::optional<std::pair<std::uint64_t, std::uint64_t>> snapshot_of_;  // session serial, vertices applied

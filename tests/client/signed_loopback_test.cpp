@@ -1,5 +1,6 @@
-// Guards signed broadcasts end to end on loopback: a forger on the group cannot change a verifying client's mesh,
-// a client without --verify-key works with a signing server, and a verifying client takes nothing unsigned.
+// Guards signed broadcasts end to end on loopback: a forger on the group cannot change a verifying client's mesh
+// and is a warning in its log, a client without --verify-key works with a signing server, and a verifying client
+// takes nothing unsigned.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -194,12 +195,14 @@ TEST_F(SignedLoopbackTest, ForgerCannotChangeAVerifyingClientsMesh) {
   auto verifying = client(attacked, {"--exit-when", "complete", "--timeout", "30s", "--verify-key", path("server.pub")},
                           "verifying");
   auto plain = client(attacked, {"--exit-when", "complete", "--timeout", "30s"}, "plain");
+  const auto started = std::chrono::steady_clock::now();
   const auto deadline = std::chrono::steady_clock::now() + 40s;
   while (!(verifying->done() && plain->done()) && std::chrono::steady_clock::now() < deadline) {
     flood();
     std::this_thread::sleep_for(10ms);
   }
   ASSERT_EQ(verifying->wait(1s), 0) << text_of(dir_ / "verifying.log");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   ASSERT_EQ(reference->wait(30s), 0) << text_of(dir_ / "reference.log");
   plain->stop();  // it may never complete: the forged announcement can be the one it took
 
@@ -213,6 +216,14 @@ TEST_F(SignedLoopbackTest, ForgerCannotChangeAVerifyingClientsMesh) {
   EXPECT_GT(v["packets_forged"].get<std::uint64_t>(), 0u);
   EXPECT_EQ(v["packets_unsigned"], 0);
   EXPECT_EQ(v["packets_invalid"], 0);
+  // The operator hears of the forgeries, whatever the state: a warning with their count, at most one a minute.
+  const auto log = text_of(dir_ / "verifying.log");
+  std::size_t warnings = 0;
+  for (auto at = log.find("failed signature verification in the last "); at != std::string::npos;
+       at = log.find("failed signature verification in the last ", at + 1))
+    ++warnings;
+  EXPECT_GE(warnings, 1u) << log;
+  EXPECT_LE(warnings, 1 + static_cast<std::size_t>(seconds / 60)) << log;
   EXPECT_EQ(r["state"], "complete");
   EXPECT_EQ(r["packets_invalid"], 0);
   EXPECT_EQ(r["packets_forged"], 0);
