@@ -13,13 +13,20 @@
 
 namespace meshcast::testing {
 
+// /tmp/<prefix><pid>-<suite>_<test>, for the running test. A parametrized test's name holds a
+// '/' (Signals/...Test.Name/TERM), which would make a folder inside a folder that teardown's
+// remove_all leaves behind: it becomes '_'.
+inline std::filesystem::path test_temp_dir(const std::string& prefix) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = std::string(info->test_suite_name()) + "_" + info->name();
+  std::replace(name.begin(), name.end(), '/', '_');
+  return std::filesystem::temp_directory_path() / (prefix + std::to_string(::getpid()) + "-" + name);
+}
+
 class TempDirTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("meshcast_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->test_suite_name() + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = test_temp_dir("meshcast_");
     std::filesystem::create_directories(dir_);
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }

@@ -24,6 +24,7 @@
 #include "common/surface_distance.hpp"
 #include "proto/datagram.hpp"
 #include "../child_process.hpp"
+#include "tests/temp_dir.hpp"
 
 namespace meshcast::client {
 namespace {
@@ -67,8 +68,7 @@ class LoopbackFixture : public ::testing::Test {
   void SetUp() override {
     ASSERT_TRUE(fs::exists(kBin + "/meshcast-client")) << "build the meshcast-client target first";
     ASSERT_TRUE(fs::exists(kBin + "/meshcast-server")) << "build the meshcast-server target first";
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("meshcast-loopback-" + std::to_string(::getpid()) + "-" + info->name());
+    dir_ = meshcast::testing::test_temp_dir("meshcast-loopback-");
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     // A group and port of our own, so parallel runs and other suites do not meet.

@@ -348,7 +348,9 @@ TEST(SessionTest, MemoryBytesGrowWithHeldPacketsAndFallBackOnceTheBaseArrives) {
   for (std::size_t i = 1; i < b.cycle.size() && !based; ++i) {
     if (b.types[i] != proto::PacketType::base) continue;
     based = session.push(b.cycle[i]).base.has_value();
-    if (!based) EXPECT_GE(session.memory_bytes(), early + b.packets.announce.base_blob_size);
+    if (!based) {
+      EXPECT_GE(session.memory_bytes(), early + b.packets.announce.base_blob_size);
+    }
   }
   ASSERT_TRUE(based);
   EXPECT_EQ(session.state(), SessionState::complete);

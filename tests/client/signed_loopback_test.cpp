@@ -30,6 +30,7 @@
 #include "proto/vertex_packet.hpp"
 #include "server/channel.hpp"
 #include "server/server_config.hpp"
+#include "tests/temp_dir.hpp"
 
 namespace meshcast::client {
 namespace {
@@ -82,8 +83,7 @@ class SignedLoopbackTest : public ::testing::Test {
   void SetUp() override {
     ASSERT_TRUE(fs::exists(kBin + "/meshcast-client")) << "build the meshcast-client target first";
     ASSERT_TRUE(fs::exists(kBin + "/meshcast-server")) << "build the meshcast-server target first";
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("meshcast-signed-" + std::to_string(::getpid()) + "-" + info->name());
+    dir_ = meshcast::testing::test_temp_dir("meshcast-signed-");
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     key_ = common::SigningKey::generate();

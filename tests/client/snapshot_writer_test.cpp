@@ -11,6 +11,7 @@
 #include "client/status_writer.hpp"
 #include "common/mesh_io.hpp"
 #include "common/version.hpp"
+#include "tests/temp_dir.hpp"
 
 namespace meshcast::client {
 namespace {
@@ -33,9 +34,7 @@ geometry::Mesh tetrahedron() {
 class SnapshotWriterTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("meshcast-snapshot-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = meshcast::testing::test_temp_dir("meshcast-snapshot-");
     fs::remove_all(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }

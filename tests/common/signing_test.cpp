@@ -18,6 +18,7 @@
 #include "proto/crc32c.hpp"
 #include "proto/datagram.hpp"
 #include "tests/support/log_capture.hpp"
+#include "tests/temp_dir.hpp"
 
 namespace meshcast::common {
 namespace {
@@ -113,8 +114,7 @@ TEST(SigningTest, SignaturesAreDeterministicAndTheSeedGivesTheKeyPair) {
 class KeyFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("meshcast-keys-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = meshcast::testing::test_temp_dir("meshcast-keys-");
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
