@@ -17,12 +17,11 @@ namespace {
 // A new triangle must keep this share of the replaced triangle's projected area.
 constexpr double kMinShare = 1e-8;
 
-// The grid's resolution comes from the base mesh, but a hostile stream can grow faces far
+// The grid's resolution comes from the mesh's area, but a hostile stream can grow faces far
 // larger than the base's (points far off a small, degenerate base): fuzz-engine found 41
 // faces listed 240 MB deep, 10 s for 58 points. Past this many entries per expected face the
-// grid coarsens. A real stream stays far below: about 1.5 per face once complete, and the
-// 1.65M stream's base mesh starts with 294k entries against a cap of 53M. The check comes
-// before a face is listed (its bounding box's voxels), so one huge face cannot overshoot it.
+// grid coarsens. A real stream stays far below: about 1.5 per face once complete. The check
+// comes before a face is listed (its bounding box's voxels), so one huge face cannot overshoot it.
 constexpr std::size_t kGridEntriesPerFace = 16;
 
 // The grid's resolution is for this many times the faces the mesh has (at most the expected

@@ -45,8 +45,8 @@ class Rebuilder {
 
   // `announce` is the session's (Session::announce()) when the event carries a base or vertices.
   // `on_base` gets the bare base mesh as soon as it is decoded: before the engine is set up
-  // (0.12 s for 1.66M expected vertices, mostly the voxel grid), so a first snapshot need
-  // not wait for that, and before any vertex goes in.
+  // (2 ms for 1.66M expected vertices; 0.12 s when the voxel grid was sized for them), so a
+  // first snapshot need not wait for that, and before any vertex goes in.
   Applied apply(Event&& event, const proto::Announce* announce,
                 const std::function<void(const geometry::Mesh& base)>& on_base = {});
 
