@@ -65,8 +65,8 @@ add_subdirectory(client)
 
 enable_testing()
 add_subdirectory(tests)
-# Benchmarks are built on demand (cmake --build build --target bench_rebuild ...), not by
-# setup or CI: CGAL's peer alone is minutes of compile time.
+# Benchmarks are built on demand (cmake --build build --target benchmarks, or one of them), not
+# by setup: CGAL's peer alone is a minute of compile time. The test command builds them.
 if(MESHCAST_BENCH AND NOT MESHCAST_FUZZ)
   add_subdirectory(bench EXCLUDE_FROM_ALL)
 endif()

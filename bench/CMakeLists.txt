@@ -34,3 +34,12 @@ target_compile_definitions(bench_read PRIVATE MESHCAST_TEST_DATA="${CMAKE_BINARY
 # bench_loop: a mesh Loop-subdivided N times, as a file, for bench/orders (dense smooth models).
 add_executable(bench_loop ${CMAKE_CURRENT_SOURCE_DIR}/loop.cpp)
 target_link_libraries(bench_loop PRIVATE meshcast_common)
+
+# All of them at once (scripts/test builds this), and each one's command line as a test:
+# --help, and an unknown option named (tests/bench/cli_check; a benchmark not built is a skip).
+set(meshcast_benchmarks bench_server bench_prep bench_client bench_rebuild bench_signing bench_read bench_loop)
+add_custom_target(benchmarks DEPENDS ${meshcast_benchmarks})
+foreach(bench ${meshcast_benchmarks})
+  add_test(NAME ${bench}_cli COMMAND bash ${PROJECT_SOURCE_DIR}/tests/bench/cli_check $<TARGET_FILE:${bench}>)
+  set_tests_properties(${bench}_cli PROPERTIES SKIP_RETURN_CODE 77 LABELS bench TIMEOUT 60)
+endforeach()
