@@ -188,6 +188,7 @@ int run(const Options& o) {
   j["outside_roi"] = s.outside_roi;
   j["vertices_over_cap"] = rebuilder.over_cap();
   j["memory_bytes"] = engine ? engine->memory_bytes() : 0;
+  j["session_bytes"] = session.memory_bytes();  // as meshcast-client's status has it
 
   if (!o.out.empty() && engine) {
     const auto format = geometry::mesh_format_of(o.out);

@@ -194,7 +194,8 @@ TEST_F(SimTest, NoBaseMeshStillReportsEveryField) {
   const auto j = nlohmann::json::parse(r.out, nullptr, false);
   ASSERT_TRUE(j.is_object()) << r.out;
   EXPECT_EQ(j["state"], "listening");
-  for (const char* field : {"mesh_vertices", "mesh_faces", "flips", "outside_roi", "vertices_over_cap", "memory_bytes"})
+  for (const char* field :
+       {"mesh_vertices", "mesh_faces", "flips", "outside_roi", "vertices_over_cap", "memory_bytes", "session_bytes"})
     EXPECT_EQ(j[field], 0) << field;
   EXPECT_FALSE(fs::exists(out));
 }
