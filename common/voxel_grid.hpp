@@ -41,8 +41,9 @@ struct SurfaceSize {
 SurfaceSize surface_size(const Mesh& mesh);
 
 // Resolution rule: cubic voxels of edge h with h² = kFaceAreasPerVoxel · A / F, A the surface
-// area (the base mesh's) and F the expected final face count, so that a voxel's slice of the
-// surface holds about kFaceAreasPerVoxel final faces. Only the voxels that list a face take
+// area and F the face count the grid is made for, so that a voxel's slice of the surface holds
+// about kFaceAreasPerVoxel such faces (the rebuild engine makes it for 4 × the faces its mesh
+// has, up to the expected final count, and makes it finer as the mesh grows). Only the voxels that list a face take
 // memory (a hash table of list heads), so the box's empty space costs nothing and h need not
 // grow with it; h is floored so that A / h² stays below 2^26, and so that P / h, about the
 // number of voxels the faces' sides cross (P their summed perimeters), stays below
