@@ -1,7 +1,8 @@
 // The vertex packets a session holds, by packet index: the bitmap that drops the next cycle's
 // copies. Pages of bits are allocated when a packet first falls in them, so an announced
 // packet count, which a forger sets at no cost, takes no memory by itself (a flat bitmap for
-// the 2^28 one of a QA run took 32 MiB); each page costs at most one datagram's worth of bytes.
+// the 2^28 one of a QA run took 32 MiB). A datagram opens at most one page, about 540 bytes
+// with its hash node: 11 times the smallest VERTICES datagram (48 bytes), a small multiple.
 #pragma once
 
 #include <array>
