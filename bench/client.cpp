@@ -3,7 +3,9 @@
 // keep up: no queue drops, no kernel drops, time to complete within 10% of the cycle time.
 // Beside it, in the same run, the baseline: the same client with a region of interest that
 // discards every vertex, i.e. the socket, session and queue without the engine; and the
-// client with --early in-turn (it tunes in wherever the cycle is, as the default one does).
+// client with --early in-turn (it tunes in wherever the cycle is, as the default one does);
+// and the client as its systemd unit and the docker demo run it, with glibc's malloc asking
+// for transparent huge pages (kHugePages).
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -11,6 +13,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -98,8 +101,14 @@ struct Result {
   std::uint64_t proc_drops = 0;
 };
 
+// What meshcast-client@.service and docker-compose.yml set: the engine's arrays (about 300 MB
+// here) in 2 MB pages, so that its scattered reads miss the TLB less and a first touch faults once
+// per 2 MB, not per 4 kB.
+constexpr const char* kHugePages = "glibc.malloc.hugetlb=1";
+
+// `tunables`: the client's GLIBC_TUNABLES (nullptr: this process's environment as it is).
 Result run_client(const std::string& bin, const fs::path& work, const std::string& name,
-                  const std::vector<std::string>& extra, double timeout_s) {
+                  const std::vector<std::string>& extra, double timeout_s, const char* tunables = nullptr) {
   Result r;
   r.name = name;
   const fs::path out = work / name;
@@ -114,7 +123,11 @@ Result run_client(const std::string& bin, const fs::path& work, const std::strin
   // clang-format on
   argv.insert(argv.end(), extra.begin(), extra.end());
   const std::uint64_t before = proc_udp_drops();
+  const char* inherited = std::getenv("GLIBC_TUNABLES");
+  const std::string saved = inherited ? inherited : "";
+  if (tunables) setenv("GLIBC_TUNABLES", tunables, 1);
   ChildProcess client(argv, (work / (name + ".log")).string());
+  if (tunables) inherited ? setenv("GLIBC_TUNABLES", saved.c_str(), 1) : unsetenv("GLIBC_TUNABLES");
   // /proc/net/udp while it runs: the kernel's own count for the socket, beside SO_RXQ_OVFL.
   std::uint64_t peak = before;
   for (;;) {
@@ -161,6 +174,7 @@ int benchmark(double timeout_s) {
   // Baseline: everything but the engine (every vertex falls outside the region).
   results.push_back(run_client(bin, work, "baseline", {"--roi", "sphere:1e30,1e30,1e30,1"}, timeout_s));
   results.push_back(run_client(bin, work, "client", {}, timeout_s));
+  results.push_back(run_client(bin, work, "hugepages", {}, timeout_s, kHugePages));
   // The same client inserting what came before the base mesh in turn (--early in-turn).
   results.push_back(run_client(bin, work, "in-turn", {"--early", "in-turn"}, timeout_s));
   server.stop();
@@ -181,7 +195,7 @@ int benchmark(double timeout_s) {
     const double rate = complete > base && base >= 0 ? number(s, "vertices_received") / (complete - base) : 0;
     const bool ok = r.exit_code == 0 && to_complete >= 0 && to_complete <= 1.1 * cycle &&
                     number(s, "queue_drops") == 0 && number(s, "kernel_drops") == 0 && r.proc_drops == 0;
-    if (!ok && r.name == "client") ++failures;
+    if (!ok && (r.name == "client" || r.name == "hugepages")) ++failures;
     std::printf("%-9s %5d %9.3f %9.3f %9.2f %8.0f %8.0f %8llu %8.0f %9.0f %12.0f %s\n", r.name.c_str(), r.exit_code,
                 base - first, to_complete, to_complete / cycle, number(s, "queue_drops"), number(s, "kernel_drops"),
                 static_cast<unsigned long long>(r.proc_drops), number(s, "packets_lost_estimate"), inserted, rate,
@@ -196,8 +210,8 @@ int benchmark(double timeout_s) {
 int main(int argc, char** argv) {
   CLI::App app{"bench_client: meshcast-client beside meshcast-server at 100 Mbit/s on loopback, armadillo x Loop^3 "
                "(1.66M vertices; prepared once, then cached): time to complete against the cycle time, queue and "
-               "kernel drops, beside the client without the engine and with --early in-turn. Exit 1 when the "
-               "client misses its goal",
+               "kernel drops, beside the client without the engine, with --early in-turn, and with glibc's malloc on "
+               "transparent huge pages (as its systemd unit runs it). Exit 1 when the client misses its goal",
                "bench_client"};
   double timeout_s = 120;
   app.add_option("TIMEOUT", timeout_s, "seconds each client may take (default 120)")

@@ -7,6 +7,9 @@ version: "3.8"
 
 x-client: &client
   image: meshcast:latest
+  environment:
+    # As meshcast-client@.service: the rebuild engine's arrays on transparent huge pages.
+    GLIBC_TUNABLES: glibc.malloc.hugetlb=1
   depends_on:
     - server
   networks:
