@@ -101,7 +101,7 @@ struct Result {
   std::uint64_t proc_drops = 0;
 };
 
-// What meshcast-client@.service and docker-compose.yml set: the engine's arrays (about 300 MB
+// What meshcast-client@.service and docker-compose.yml set: the engine's arrays (about 450 MB
 // here) in 2 MB pages, so that its scattered reads miss the TLB less and a first touch faults once
 // per 2 MB, not per 4 kB.
 constexpr const char* kHugePages = "glibc.malloc.hugetlb=1";
@@ -123,11 +123,13 @@ Result run_client(const std::string& bin, const fs::path& work, const std::strin
   // clang-format on
   argv.insert(argv.end(), extra.begin(), extra.end());
   const std::uint64_t before = proc_udp_drops();
+  // The child gets this process's environment as it is when it starts: set it for that moment.
   const char* inherited = std::getenv("GLIBC_TUNABLES");
-  const std::string saved = inherited ? inherited : "";
+  const bool had = inherited != nullptr;
+  const std::string saved = had ? inherited : "";
   if (tunables) setenv("GLIBC_TUNABLES", tunables, 1);
   ChildProcess client(argv, (work / (name + ".log")).string());
-  if (tunables) inherited ? setenv("GLIBC_TUNABLES", saved.c_str(), 1) : unsetenv("GLIBC_TUNABLES");
+  if (tunables) had ? setenv("GLIBC_TUNABLES", saved.c_str(), 1) : unsetenv("GLIBC_TUNABLES");
   // /proc/net/udp while it runs: the kernel's own count for the socket, beside SO_RXQ_OVFL.
   std::uint64_t peak = before;
   for (;;) {
