@@ -85,6 +85,10 @@ std::size_t Session::memory_bytes() const {
   std::size_t bytes = buffered_bytes();
   if (current_)
     bytes += current_->blob.capacity() + current_->have_fragment.capacity() / 8 + current_->have_packet.memory_bytes();
+  // The would-be successors' announcements (at most kCandidates; their held datagrams are in
+  // pending_, counted above).
+  bytes += candidates_.capacity() * sizeof(Candidate);
+  for (const auto& c : candidates_) bytes += c.announce.model_name.capacity();
   return bytes;
 }
 

@@ -151,8 +151,9 @@ class Session {
   std::uint64_t vertices_received() const;         // in those packets
   std::uint32_t base_fragments_received() const;
   std::size_t buffered_bytes() const { return buffered_bytes_ + pending_bytes_; }
-  // All the session holds: buffered_bytes(), the base mesh being collected and the bitmaps of
-  // the fragments and packets it has. Constant time: the socket thread takes it at every datagram.
+  // All the session holds: buffered_bytes(), the base mesh being collected, the bitmaps of the
+  // fragments and packets it has, and the announcements of would-be successors. Constant time:
+  // the socket thread takes it at every datagram.
   std::size_t memory_bytes() const;
 
  private:

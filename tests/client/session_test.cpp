@@ -438,6 +438,26 @@ TEST(SessionTest, InterleavedStrangerNeverTakesOver) {
   EXPECT_GE(session.counters().packets_other_session + 5, stranger_count);
 }
 
+// A would-be successor's announcement counts in memory_bytes (and its datagrams, held for a
+// takeover, in buffered_bytes); once the current session speaks again it is gone, and only
+// its slot's room is left.
+TEST(SessionTest, MemoryBytesCountAWouldBeSuccessor) {
+  const auto mine = make_broadcast(make_stream(12, 900, 100, 8), 1, 300);
+  const auto stranger = make_broadcast(make_stream(10, 700, 100, 9), 1, 400);
+  Session session;
+  for (const auto& d : mine.cycle) session.push(d);
+  ASSERT_EQ(session.state(), SessionState::complete);
+  const std::size_t alone = session.memory_bytes(), held = session.buffered_bytes();
+  ASSERT_EQ(stranger.types[0], proto::PacketType::announce);
+  EXPECT_EQ(session.push(stranger.cycle[0]).verdict, Verdict::held);
+  const std::size_t with = session.memory_bytes();
+  EXPECT_GE(with, alone + (session.buffered_bytes() - held) + sizeof(proto::Announce));
+  session.push(mine.cycle[0]);
+  EXPECT_EQ(session.buffered_bytes(), held);
+  EXPECT_LT(session.memory_bytes(), with);
+  EXPECT_LE(session.memory_bytes(), alone + 2 * sizeof(proto::Announce));
+}
+
 // A forger's stream of fresh session ids, one announcement every few datagrams, used to reset
 // the real successor's count at each: a client whose first session was the forger's (now
 // silent) never took up the live broadcast. Each would-be successor counts on its own now.
