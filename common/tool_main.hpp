@@ -31,7 +31,8 @@ inline void drop_byte_order_mark(std::string& text) {
   if (text.starts_with("\xEF\xBB\xBF")) text.erase(0, 3);
 }
 
-// CLI11's TOML reader, with keys spelt either way (snapshot_every = snapshot-every), as
+// CLI11's TOML reader, with keys spelt either way (snapshot_every = snapshot-every, with or
+// without leading dashes), as
 // meshcast-server's own reader takes them, and a byte order mark that an editor put first skipped.
 class ConfigKeysEitherWay : public CLI::ConfigTOML {
  public:
@@ -42,6 +43,8 @@ class ConfigKeysEitherWay : public CLI::ConfigTOML {
     std::vector<CLI::ConfigItem> items;
     for (auto& item : CLI::ConfigTOML::from_config(rest)) {
       std::replace(item.name.begin(), item.name.end(), '_', '-');
+      // CLI11 takes "--timeout = 5s" for "timeout": so must the test for a key given twice.
+      item.name.erase(0, item.name.find_first_not_of('-'));
       // A key given again, spelt the other way or further down, joins the first: CLI11 would
       // quietly keep the first value; joined, an option of one value says it was given twice.
       const auto same = std::find_if(items.begin(), items.end(), [&](const CLI::ConfigItem& earlier) {

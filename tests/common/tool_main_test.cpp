@@ -128,6 +128,9 @@ TEST_F(ConfigFile, TakesOnlyTheToolsOptions) {
   EXPECT_EQ(parse(write("both.toml", "most_n = 4\nmost-n = 5\n")),
             "--most-n: given more than once (it takes one value)");
   EXPECT_EQ(parse(write("apart.toml", "n = 4\nmost-n = 1\nn = 5\n")), "--n: given more than once (it takes one value)");
+  // CLI11 takes a key with the option's dashes too: given twice so, it is twice.
+  EXPECT_EQ(parse(write("dashes.toml", "n = 4\n--n = 5\n")), "--n: given more than once (it takes one value)");
+  EXPECT_EQ(parse(write("dashed.toml", "--most-n = 4\n")), "n = 0, most-n = 4");
 }
 
 // Runs a built tool through the shell (`shell_prefix` first: a ulimit, say) in the test's folder;
