@@ -1,7 +1,5 @@
 // meshcast-client: joins a meshcast group at any moment, rebuilds the model as the
 // vertices arrive, and writes snapshots (on events, periodically, on SIGUSR1 and on exit).
-#include <unistd.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -11,6 +9,8 @@
 
 #include "client/client_daemon.hpp"
 #include "client/client_options.hpp"
+#include "client/out_folder_lock.hpp"
+#include "common/atomic_file.hpp"
 #include "common/logging.hpp"
 #include "common/multicast.hpp"
 #include "common/tool_main.hpp"
@@ -28,7 +28,9 @@ void check_folder(const std::string& option, const fs::path& folder, bool create
   while (created && !fs::exists(at, ec) && at.has_relative_path() && at != at.parent_path())
     at = at.has_parent_path() ? at.parent_path() : fs::path(".");  // "snapshots" is made in "."
   if (!fs::is_directory(at, ec)) throw UsageError(option + ": " + at.string() + " is not a folder");
-  if (::access(at.c_str(), W_OK | X_OK) != 0) throw UsageError(option + ": cannot write in " + at.string());
+  // unwritable_file's trial file: access() grants root everything, even in /proc.
+  if (auto why = meshcast::common::unwritable_file((at / "snapshot").string()); !why.empty())
+    throw UsageError(option + ": " + why);
 }
 
 // The snapshot folder, made before the client joins: one it cannot make or write in is the
@@ -58,6 +60,8 @@ int check(const meshcast::client::ClientOptions& o) {
   receiver.source = o.source;
   common::open_receiver(io, o.group, receiver);
   check_folder("--out", o.out, true);
+  std::string busy;
+  if (fs::is_directory(o.out) && !client::OutFolderLock::free(o.out, &busy)) throw UsageError("--out: " + busy);
   std::string line =
       "would join " + client::join_text(o) + ", write ." + geometry::extension(o.format) + " snapshots to " + o.out;
   if (o.snapshot_every) line += " (also every " + seconds(*o.snapshot_every) + ")";
@@ -86,6 +90,9 @@ int main(int argc, char** argv) {
     if (!options) return exit_code;
     if (options->check) return check(*options);
     make_out_folder(options->out);
+    std::string busy;
+    const auto lock = client::OutFolderLock::take(options->out, &busy);
+    if (!lock.held()) throw UsageError("--out: " + busy);
     common::setup_logging(options->log_level, "meshcast-client");
     return client::run_client(*options);
   });

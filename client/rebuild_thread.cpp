@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
 #include "client/event_slices.hpp"
@@ -80,15 +81,20 @@ Finish RebuildThread::run(Clock::time_point start) {
   // On exit, whatever the reason: the last state of the model is on disk, and one line says
   // where, or that there is no model yet.
   if (!rebuilder_.has_mesh())
-    spdlog::info("snapshot (exit): none to write, no base mesh yet (state {}){}", state(),
-                 last_snapshot_.empty() ? "" : "; " + last_snapshot_ + " holds an earlier session's model");
+    snapshot("exit");  // says there is none
   else if (changed_since_snapshot())
     snapshot("exit");
   else
     spdlog::info("snapshot (exit): {} already holds the last state", last_snapshot_);
   write_status();
   if (changed_since_snapshot()) {
-    spdlog::error("exiting without the model's last state on disk: its final snapshot could not be written");
+    spdlog::error("exiting without the model's last state on disk: its final snapshot could not be written ({})",
+                  snapshot_error_);
+    return Finish::unsaved;
+  }
+  if (latest_behind_) {
+    spdlog::error("exiting with the model's last state in {}, but not under {} ({})", last_snapshot_,
+                  snapshots_.latest_path(rebuilder_.model_name()), snapshot_error_);
     return Finish::unsaved;
   }
   return finish;
@@ -173,20 +179,31 @@ bool RebuildThread::changed_since_snapshot() const {
          snapshot_of_->second != rebuilder_.vertices_applied();
 }
 
+// The model as it is now; with none yet (SIGUSR1 or an exit while listening), one line says so.
 void RebuildThread::snapshot(const char* why) {
-  if (rebuilder_.has_mesh()) snapshot(why, rebuilder_.mesh());
+  if (rebuilder_.has_mesh()) return snapshot(why, rebuilder_.mesh());
+  spdlog::info("snapshot ({}): none to write, no base mesh yet (state {}){}", why, state(),
+               last_snapshot_.empty() ? "" : "; " + last_snapshot_ + " holds an earlier session's model");
 }
 
 void RebuildThread::snapshot(const char* why, const geometry::Mesh& mesh) {
-  std::string error;
-  const auto path = snapshots_.write(mesh, rebuilder_.model_name(), &error);
-  if (!path) {
-    spdlog::error("snapshot ({}) failed: {}", why, error);
+  snapshot_error_.clear();
+  const auto written = snapshots_.write(mesh, rebuilder_.model_name(), &snapshot_error_);
+  if (!written) {
+    ++snapshots_failed_;
+    snapshot_failure_.failed(fmt::format("({}) failed: {}", why, snapshot_error_));
     return;
   }
-  last_snapshot_ = *path;
+  // The numbered file holds this state: it is not written again until the model changes.
+  last_snapshot_ = written->path;
   snapshot_of_ = {session_serial_, rebuilder_.vertices_applied()};
-  spdlog::info("snapshot ({}): {} ({} vertices)", why, *path, mesh.n_vertices());
+  spdlog::info("snapshot ({}): {} ({} vertices)", why, written->path, mesh.n_vertices());
+  latest_behind_ = !written->latest_error.empty();
+  if (!latest_behind_) return snapshot_failure_.succeeded();
+  ++snapshots_failed_;
+  snapshot_error_ = written->latest_error;
+  snapshot_failure_.failed(fmt::format("({}) {} still holds an older file: {}", why,
+                                       snapshots_.latest_path(rebuilder_.model_name()), snapshot_error_));
 }
 
 std::optional<double> RebuildThread::since_start(const std::optional<Clock::time_point>& t) const {
@@ -230,6 +247,7 @@ StatusReport RebuildThread::report(const SessionView& view) const {
   r.kernel_drops = receiver_.kernel_drops();
   r.rejoins = receiver_.reopens();
   r.snapshots_written = snapshots_.written();
+  r.snapshots_failed = snapshots_failed_;
   r.last_snapshot = last_snapshot_;
   r.seconds_to_first_packet = since_start(view.first_packet);
   r.seconds_to_base = since_start(base_at_);

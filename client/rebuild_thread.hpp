@@ -33,7 +33,8 @@ struct Signals {
 };
 
 // Why RebuildThread::run returned: told to stop, --exit-when reached, --timeout, or
-// (whatever the reason) with the model's last state not on disk, its final snapshot failed.
+// (whatever the reason) with the model's last state not on disk, its final snapshot failed,
+// or not under the latest name.
 enum class Finish { stopped, done, timed_out, unsaved };
 
 class RebuildThread {
@@ -99,6 +100,13 @@ class RebuildThread {
   std::uint64_t session_serial_ = 0;  // one per base mesh built
   std::optional<std::pair<std::uint64_t, std::uint64_t>> snapshot_of_;  // session serial, vertices applied
   std::string last_snapshot_;
+  // Why the last snapshot attempt failed, or left the latest name behind it; "" if it worked.
+  std::string snapshot_error_;
+  bool latest_behind_ = false;       // the last numbered file is not under the latest name
+  std::uint64_t snapshots_failed_ = 0;
+  // A failing snapshot (a full disk, a folder in the way of the latest name): logged when it
+  // starts, then once a minute, not at every --snapshot-every.
+  common::RepeatedFailure snapshot_failure_{"snapshot", "written again", std::chrono::minutes(1)};
   // A failing status or metrics write (a full disk, say): logged when it starts, then once a
   // minute, under the name of the files it writes.
   common::RepeatedFailure status_failure_;

@@ -88,7 +88,10 @@ std::string SnapshotWriter::numbered_path(const std::string& model, std::uint64_
 std::vector<std::uint64_t>& SnapshotWriter::numbered(const std::string& model) {
   auto it = numbered_.find(model);
   if (it != numbered_.end()) return it->second;
-  // What an earlier run left: "<model>-<digits>.<ext>".
+  // What an earlier run left: the names this writer gives ("<model>-000042.<ext>"), not a
+  // user's "<model>-2.<ext>", which --keep would count but never delete. A number this
+  // large is no run's, and would wrap the next one round to earlier runs' names.
+  constexpr std::uint64_t kLargest = 999'999'999'999;
   std::vector<std::uint64_t> found;
   std::error_code ec;
   const std::string prefix = model + "-";
@@ -102,14 +105,15 @@ std::vector<std::uint64_t>& SnapshotWriter::numbered(const std::string& model) {
     const char* last = name.data() + name.size() - suffix.size();
     std::uint64_t value = 0;
     const auto [end, err] = std::from_chars(first, last, value);
-    if (err == std::errc() && end == last) found.push_back(value);
+    if (err == std::errc() && end == last && value <= kLargest && numbered_name(model, value, format_) == name)
+      found.push_back(value);
   }
   std::sort(found.begin(), found.end());
   return numbered_.emplace(model, std::move(found)).first->second;
 }
 
-std::optional<std::string> SnapshotWriter::write(const geometry::Mesh& mesh, std::string_view model_name,
-                                                 std::string* error) {
+std::optional<SnapshotWriter::Written> SnapshotWriter::write(const geometry::Mesh& mesh, std::string_view model_name,
+                                                             std::string* error) {
   std::error_code ec;
   fs::create_directories(directory_, ec);
   if (ec) {
@@ -135,6 +139,7 @@ std::optional<std::string> SnapshotWriter::write(const geometry::Mesh& mesh, std
     return std::nullopt;
   }
   // The numbered file is there from now on, whatever happens to the latest one.
+  ++written_;
   numbered_files.push_back(sequence);
   // With keep 0 every file stays, and only the last number is remembered.
   const std::size_t stay = std::max<std::size_t>(keep_, 1);
@@ -144,22 +149,15 @@ std::optional<std::string> SnapshotWriter::write(const geometry::Mesh& mesh, std
       if (keep_ > 0 && ::unlink(numbered_path(model, *it).c_str()) == 0) ++removed_;
     numbered_files.erase(numbered_files.begin(), gone);
   }
-  if (linked) {
-    if (!common::publish(latest_temporary, latest, error)) {
-      ::unlink(latest_temporary.c_str());
-      return std::nullopt;
-    }
-  } else {
+  Written out{path, {}};
+  if (!linked) {
     // No hard links on this file system: copy, then publish the copy.
     fs::copy_file(path, latest_temporary, fs::copy_options::overwrite_existing, ec);
-    if (ec || !common::publish(latest_temporary, latest, error)) {
-      if (ec && error) *error = latest_temporary + ": " + ec.message();
-      ::unlink(latest_temporary.c_str());
-      return std::nullopt;
-    }
+    if (ec) out.latest_error = latest_temporary + ": " + ec.message();
   }
-  ++written_;
-  return path;
+  if (out.latest_error.empty() && common::publish(latest_temporary, latest, &out.latest_error)) return out;
+  ::unlink(latest_temporary.c_str());
+  return out;
 }
 
 }  // namespace meshcast::client

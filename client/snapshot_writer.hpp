@@ -29,11 +29,18 @@ bool write_mesh_atomically(const geometry::Mesh& mesh, const std::string& path, 
 // that runs for months does not fill its disk.
 class SnapshotWriter {
  public:
+  // A numbered file written, complete and counted; the latest name may still lag behind it
+  // (a folder in its way, or no room for its copy where there are no hard links).
+  struct Written {
+    std::string path;
+    std::string latest_error;  // why the latest name still holds an older file; "" if it is this one
+  };
+
   SnapshotWriter(std::string directory, geometry::MeshFormat format, std::size_t keep = 0);
 
-  // The numbered file's path on success; nullopt with *error set on failure (nothing is
-  // left behind but the previous snapshots).
-  std::optional<std::string> write(const geometry::Mesh& mesh, std::string_view model_name, std::string* error);
+  // The numbered file; nullopt with *error set if even that failed (nothing is left behind
+  // but the previous snapshots).
+  std::optional<Written> write(const geometry::Mesh& mesh, std::string_view model_name, std::string* error);
 
   std::string latest_path(std::string_view model_name) const;
   const std::string& directory() const { return directory_; }

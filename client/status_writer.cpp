@@ -61,6 +61,7 @@ nlohmann::json to_json(const StatusReport& r) {
   j["kernel_drops"] = r.kernel_drops;
   j["rejoins"] = r.rejoins;
   j["snapshots_written"] = r.snapshots_written;
+  j["snapshots_failed"] = r.snapshots_failed;
   j["last_snapshot"] = r.last_snapshot;
   j["memory_bytes"] = r.memory_bytes;
   j["session_bytes"] = r.session_bytes;
@@ -109,6 +110,8 @@ std::string to_prometheus(const StatusReport& r) {
   counter("kernel_drops_total", "Datagrams the kernel dropped (socket buffer full).", r.kernel_drops);
   counter("rejoins_total", "Fresh sockets that joined the group while the broadcast was quiet.", r.rejoins);
   counter("snapshots_written_total", "Snapshot files written.", r.snapshots_written);
+  counter("snapshots_failed_total", "Snapshot attempts that failed, or left the latest name on an older file.",
+          r.snapshots_failed);
   gauge("memory_bytes", "Rebuild engine memory estimate.", static_cast<double>(r.memory_bytes));
   gauge("session_bytes",
         "Bytes the session holds: early datagrams (up to --buffer), the base mesh being collected, and what it has.",

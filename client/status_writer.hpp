@@ -36,6 +36,7 @@ struct StatusReport {
   std::uint64_t kernel_drops = 0;            // SO_RXQ_OVFL: the socket buffer overflowed
   std::uint64_t rejoins = 0;                 // fresh sockets joined while the broadcast was quiet
   std::uint64_t snapshots_written = 0;
+  std::uint64_t snapshots_failed = 0;        // attempts that failed, or left the latest name behind
   std::string last_snapshot;
   std::uint64_t memory_bytes = 0;            // engine estimate
   std::uint64_t session_bytes = 0;           // what the session holds (Session::memory_bytes)

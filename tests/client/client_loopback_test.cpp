@@ -234,12 +234,17 @@ TEST_P(StopSignalLoopbackTest, DuringTheBuildItLeavesAValidFinalSnapshot) {
   EXPECT_EQ(srv->stop(), 0);
 }
 
-// No server: a stop before any base mesh says so, and writes nothing, rather than promise a
-// final snapshot that never comes.
+// No server: a SIGUSR1 or a stop before any base mesh says so, and writes nothing, rather
+// than promise a snapshot that never comes (SIGUSR1 was once ignored without a word).
 TEST_P(StopSignalLoopbackTest, BeforeTheBaseMeshItSaysThereIsNothingToWrite) {
   auto cl = client("c", {"--timeout", "60s"});
   const auto status = wait_status(dir_ / "c.json", [](const auto&) { return true; }, 10s);
   ASSERT_EQ(status["state"], "listening") << log_of(dir_ / "c.log");
+  cl->signal(SIGUSR1);
+  const std::string asked = "snapshot (SIGUSR1): none to write, no base mesh yet (state listening)\n";
+  for (int i = 0; i < 250 && log_of(dir_ / "c.log").find(asked) == std::string::npos; ++i)
+    std::this_thread::sleep_for(20ms);
+  EXPECT_NE(log_of(dir_ / "c.log").find(asked), std::string::npos) << log_of(dir_ / "c.log");
   EXPECT_EQ(cl->stop(GetParam()), 0);
   const std::string log = log_of(dir_ / "c.log");
   EXPECT_NE(log.find("signal " + std::to_string(GetParam()) + " (" + strsignal(GetParam()) + "): stopping\n"),
@@ -248,7 +253,35 @@ TEST_P(StopSignalLoopbackTest, BeforeTheBaseMeshItSaysThereIsNothingToWrite) {
   EXPECT_NE(log.find("snapshot (exit): none to write, no base mesh yet (state listening)\n"), std::string::npos)
       << log;
   EXPECT_EQ(log.find("final snapshot"), std::string::npos) << log;
-  EXPECT_TRUE(!fs::exists(dir_ / "c") || fs::is_empty(dir_ / "c"));
+  for (const auto& entry : fs::directory_iterator(dir_ / "c"))
+    EXPECT_EQ(entry.path().filename(), ".meshcast-client.lock");  // and no snapshot
+}
+
+class OutFolderLoopbackTest : public LoopbackFixture {};
+
+// Two clients on one --out numbered, pruned and renamed over each other's snapshots (their
+// temporary names are fixed): the second is refused at start, naming the first, and its
+// --check says so too. Once the first has gone, the folder is free again.
+TEST_F(OutFolderLoopbackTest, ASecondClientOnTheSameOutFolderIsRefused) {
+  auto first = client("c", {"--timeout", "60s"});
+  ASSERT_EQ(wait_status(dir_ / "c.json", [](const auto&) { return true; }, 10s)["state"], "listening");
+  const std::vector<std::string> second = {kBin + "/meshcast-client", "--group", group_, "--interface", "127.0.0.1",
+                                           "--out", (dir_ / "c").string(), "--timeout", "5s"};
+  for (const bool check : {false, true}) {
+    auto argv = second;
+    if (check) argv.push_back("--check");
+    Process refused(argv, (dir_ / "second.log").string());
+    EXPECT_EQ(refused.wait(10s), 2) << check;
+    const std::string said = log_of(dir_ / "second.log");
+    const std::string expected = "meshcast-client: --out: " + (dir_ / "c").string() + " is in use by another ";
+    EXPECT_NE(said.find(expected + "meshcast-client (pid "), std::string::npos)
+        << said;
+  }
+  EXPECT_EQ(first->stop(), 0);
+  auto argv = second;
+  argv.push_back("--check");
+  Process checked(argv, (dir_ / "second.log").string());
+  EXPECT_EQ(checked.wait(10s), 0) << log_of(dir_ / "second.log");
 }
 
 class NoiseLoopbackTest : public LoopbackFixture {
@@ -413,16 +446,51 @@ TEST_F(MaxVerticesLoopbackTest, TheWarningCountsTheWholeBaseMesh) {
 class SnapshotFailureLoopbackTest : public LoopbackFixture {};
 
 // A client that could not write the model's last state exits 1, not 0 as if all were well:
-// here a folder where the latest snapshot goes makes every snapshot fail.
+// here a folder where the numbered snapshots' temporary goes makes every snapshot fail. The
+// failure is a warning when it starts, not one at every --snapshot-every, and it is counted.
 TEST_F(SnapshotFailureLoopbackTest, AFinalSnapshotThatFailsIsExit1) {
-  fs::create_directories(dir_ / "c" / "fandisk-latest.ply" / "sub");
+  fs::create_directories(dir_ / "c" / ".fandisk-000001.ply.tmp" / "sub");
   auto srv = server(kData + "/fandisk.off", {"--rate", "8M"});
-  auto cl = client("c", {"--exit-when", "complete", "--timeout", "30s"});
+  auto cl = client("c", {"--exit-when", "complete", "--timeout", "30s", "--snapshot-every", "50ms"});
   EXPECT_EQ(cl->wait(40s), 1) << log_of(dir_ / "c.log");
   const std::string log = log_of(dir_ / "c.log");
-  EXPECT_NE(log.find("error: snapshot (exit) failed: "), std::string::npos) << log;
-  EXPECT_NE(log.find("error: exiting without the model's last state on disk"), std::string::npos) << log;
-  EXPECT_EQ(read_json(dir_ / "c.json")["state"], "complete");
+  EXPECT_NE(log.find("warning: snapshot: (base) failed: "), std::string::npos) << log;
+  EXPECT_EQ(log.find("warning: snapshot: (", log.find("warning: snapshot: (") + 1), std::string::npos) << log;
+  EXPECT_NE(log.find("error: exiting without the model's last state on disk: its final snapshot could not be "
+                     "written (" + (dir_ / "c" / ".fandisk-000001.ply.tmp").string() + ": cannot open for writing"),
+            std::string::npos)
+      << log;
+  const auto status = read_json(dir_ / "c.json");
+  EXPECT_EQ(status["state"], "complete");
+  EXPECT_EQ(status["snapshots_written"], 0);
+  EXPECT_GE(status["snapshots_failed"].get<int>(), 2);  // the base's, the exit's
+  EXPECT_EQ(srv->stop(), 0);
+}
+
+// A folder in the way of the latest name: each state still goes to one numbered file, counted
+// and named in the status (it once went to a new numbered file at every --snapshot-every,
+// with none counted), and the exit says where the last state is (exit 1: the latest name,
+// which viewers read, lags behind).
+TEST_F(SnapshotFailureLoopbackTest, ALatestNameInTheWayStillLeavesTheLastStateOnDisk) {
+  fs::create_directories(dir_ / "c" / "fandisk-latest.ply" / "sub");
+  auto srv = server(kData + "/fandisk.off", {"--rate", "8M"});
+  auto cl = client("c", {"--exit-when", "complete", "--timeout", "30s", "--snapshot-every", "50ms"});
+  EXPECT_EQ(cl->wait(40s), 1) << log_of(dir_ / "c.log");
+  const std::string log = log_of(dir_ / "c.log");
+  const auto status = read_json(dir_ / "c.json");
+  const std::string last = status["last_snapshot"];
+  EXPECT_NE(log.find("error: exiting with the model's last state in " + last + ", but not under " +
+                     (dir_ / "c" / "fandisk-latest.ply").string()),
+            std::string::npos)
+      << log;
+  std::size_t numbered = 0;
+  for (const auto& entry : fs::directory_iterator(dir_ / "c"))
+    numbered += entry.path().filename().string().starts_with("fandisk-0");
+  EXPECT_EQ(numbered, status["snapshots_written"].get<std::size_t>());
+  EXPECT_EQ(status["snapshots_failed"], status["snapshots_written"]);
+  auto mesh = geometry::read_mesh(last);
+  ASSERT_TRUE(mesh.ok()) << mesh.error;
+  EXPECT_EQ(mesh.mesh.n_vertices(), 6475u);
   EXPECT_EQ(srv->stop(), 0);
 }
 

@@ -221,6 +221,21 @@ TEST_F(ClientStart, AnOutFolderThatCannotBeMadeIsExit2BeforeJoining) {
   EXPECT_EQ(run(file), 2);
 }
 
+// Root may write anywhere by access(), /proc included, where no file can be made: --check
+// and a run both refuse it at start (exit 2), not with every snapshot failing once joined.
+TEST_F(ClientStart, RefusesAnOutFolderWhereNoFileCanBeMade) {
+  if (!std::filesystem::is_directory("/proc/self")) GTEST_SKIP() << "no /proc here";
+  const auto err = (dir_ / "stderr.txt").string();
+  for (const std::string how : {"--check", "--timeout 5s"}) {
+    const std::string command = std::string(MESHCAST_BIN_DIR) +
+                                "/meshcast-client --group 239.255.0.7:5007 --interface 127.0.0.1 --out /proc " + how +
+                                " >/dev/null 2>" + err;
+    const int status = std::system(command.c_str());
+    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 2) << how;
+    EXPECT_TRUE(slurp(err).starts_with("meshcast-client: --out: cannot write in /proc: ")) << how << ": " << slurp(err);
+  }
+}
+
 // --check says what a run would do: a relative --out the run would make ("snapshots", as in
 // the README) passes, where it once said "--out:  is not a folder"; and so does an IPv6 group
 // on lo, where its sender socket once failed ("cannot send to [ff15::1]:5007").

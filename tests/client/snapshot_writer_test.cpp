@@ -52,18 +52,18 @@ TEST_F(SnapshotWriterTest, NumberedAndLatestAreCompleteMeshes) {
   std::string error;
   auto first = writer.write(tetrahedron(), "fandisk", &error);
   ASSERT_TRUE(first) << error;
-  EXPECT_EQ(fs::path(*first).filename(), "fandisk-000001.ply");
+  EXPECT_EQ(fs::path(first->path).filename(), "fandisk-000001.ply");
   auto mesh = tetrahedron();
   mesh.split(mesh.face_handle(0), geometry::Point(0.2, 0.2, 0));
   auto second = writer.write(mesh, "fandisk", &error);
   ASSERT_TRUE(second) << error;
-  EXPECT_EQ(fs::path(*second).filename(), "fandisk-000002.ply");
+  EXPECT_EQ(fs::path(second->path).filename(), "fandisk-000002.ply");
   EXPECT_EQ(names(), (std::vector<std::string>{"fandisk-000001.ply", "fandisk-000002.ply", "fandisk-latest.ply"}));
   auto latest = geometry::read_mesh(writer.latest_path("fandisk"));
   ASSERT_TRUE(latest.ok()) << latest.error;
   EXPECT_EQ(latest.mesh.n_vertices(), 5u);
   EXPECT_EQ(latest.mesh.n_faces(), 6u);
-  auto old = geometry::read_mesh(*first);
+  auto old = geometry::read_mesh(first->path);
   ASSERT_TRUE(old.ok()) << old.error;
   EXPECT_EQ(old.mesh.n_vertices(), 4u);
   EXPECT_EQ(writer.written(), 2u);
@@ -76,8 +76,8 @@ TEST_F(SnapshotWriterTest, EveryFormatReadsBack) {
     std::string error;
     auto path = writer.write(tetrahedron(), "tet", &error);
     ASSERT_TRUE(path) << error;
-    EXPECT_EQ(fs::path(*path).extension(), std::string(".") + geometry::extension(format));
-    auto back = geometry::read_mesh(*path);
+    EXPECT_EQ(fs::path(path->path).extension(), std::string(".") + geometry::extension(format));
+    auto back = geometry::read_mesh(path->path);
     ASSERT_TRUE(back.ok()) << back.error;
     EXPECT_EQ(back.mesh.n_faces(), 4u);
   }
@@ -94,9 +94,9 @@ TEST_F(SnapshotWriterTest, NumberingContinuesAfterAnEarlierRun) {
   SnapshotWriter writer(dir_.string(), geometry::MeshFormat::off);
   auto path = writer.write(tetrahedron(), "m", &error);
   ASSERT_TRUE(path) << error;
-  EXPECT_EQ(fs::path(*path).filename(), "m-000003.off");
+  EXPECT_EQ(fs::path(path->path).filename(), "m-000003.off");
   auto other = writer.write(tetrahedron(), "other", &error);
-  EXPECT_EQ(fs::path(*other).filename(), "other-000002.off");
+  EXPECT_EQ(fs::path(other->path).filename(), "other-000002.off");
 }
 
 // --keep: the newest numbered files per model stay, an earlier run's counted in; the latest
@@ -125,6 +125,46 @@ TEST_F(SnapshotWriterTest, KeepsTheNewestNumberedFilesOfAModel) {
   ASSERT_TRUE(latest.ok()) << latest.error;
 }
 
+// Only the names the writer gives count as an earlier run's: a user's "m-2.off" or "m-99.off"
+// took places under --keep that it never freed, and an absurd number wrapped the next one
+// round to "m-000000.off", then over an earlier run's "m-000001.off".
+TEST_F(SnapshotWriterTest, NumbersOnlyItsOwnNames) {
+  fs::create_directories(dir_);
+  for (const char* name : {"m-000001.off", "m-2.off", "m-99.off", "m-18446744073709551615.off", "m-0000003.off"})
+    std::ofstream(dir_ / name) << "x";
+  SnapshotWriter writer(dir_.string(), geometry::MeshFormat::off, 2);
+  std::string error;
+  for (const char* expected : {"m-000002.off", "m-000003.off"}) {
+    const auto written = writer.write(tetrahedron(), "m", &error);
+    ASSERT_TRUE(written) << error;
+    EXPECT_EQ(fs::path(written->path).filename(), expected);
+  }
+  EXPECT_EQ(writer.removed(), 1u);
+  EXPECT_EQ(names(), (std::vector<std::string>{"m-0000003.off", "m-000002.off", "m-000003.off",
+                                               "m-18446744073709551615.off", "m-2.off", "m-99.off", "m-latest.off"}));
+}
+
+// A folder in the way of the latest name: the numbered file is written and counted all the
+// same, and the latest name's failure is said apart (it was once the snapshot's failure: the
+// same state then went to a new numbered file at every attempt, and none was counted).
+TEST_F(SnapshotWriterTest, ALatestNameInTheWayLeavesTheNumberedFileWritten) {
+  fs::create_directories(dir_ / "m-latest.off" / "sub");
+  SnapshotWriter writer(dir_.string(), geometry::MeshFormat::off);
+  std::string error;
+  const auto written = writer.write(tetrahedron(), "m", &error);
+  ASSERT_TRUE(written) << error;
+  EXPECT_EQ(fs::path(written->path).filename(), "m-000001.off");
+  EXPECT_NE(written->latest_error.find("m-latest.off"), std::string::npos) << written->latest_error;
+  EXPECT_EQ(writer.written(), 1u);
+  EXPECT_TRUE(geometry::read_mesh(written->path).ok());
+  EXPECT_EQ(names(), (std::vector<std::string>{"m-000001.off", "m-latest.off"}));  // no temporary left
+  fs::remove_all(dir_ / "m-latest.off");
+  const auto next = writer.write(tetrahedron(), "m", &error);
+  ASSERT_TRUE(next) << error;
+  EXPECT_EQ(next->latest_error, "");
+  EXPECT_TRUE(geometry::read_mesh(writer.latest_path("m")).ok());
+}
+
 TEST_F(SnapshotWriterTest, ModelNamesFromTheNetworkCannotLeaveTheDirectory) {
   EXPECT_EQ(safe_model_name("../../etc/passwd"), "_.._etc_passwd");
   EXPECT_EQ(safe_model_name(""), "model");
@@ -135,7 +175,7 @@ TEST_F(SnapshotWriterTest, ModelNamesFromTheNetworkCannotLeaveTheDirectory) {
   std::string error;
   auto path = writer.write(tetrahedron(), "../escape", &error);
   ASSERT_TRUE(path) << error;
-  EXPECT_EQ(fs::path(*path).parent_path(), dir_);
+  EXPECT_EQ(fs::path(path->path).parent_path(), dir_);
 }
 
 TEST_F(SnapshotWriterTest, NoTemporaryFilesAreLeftAndFailureIsReported) {
@@ -171,6 +211,7 @@ TEST_F(SnapshotWriterTest, StatusJsonAndMetricsCarryTheDesignFields) {
   r.vertices_over_cap = 3;
   r.memory_bytes = 1 << 20;
   r.session_bytes = 4096;
+  r.snapshots_failed = 5;
   const std::string status = (dir_ / "status.json").string();
   const std::string metrics = (dir_ / "client.prom").string();
   StatusWriter writer(status, metrics);
@@ -191,11 +232,13 @@ TEST_F(SnapshotWriterTest, StatusJsonAndMetricsCarryTheDesignFields) {
   EXPECT_EQ(j["last_packet_at"], "2023-11-14T22:13:21.250Z");
   EXPECT_EQ(j["vertices_over_cap"], 3);
   EXPECT_EQ(j["session_bytes"], 4096);
+  EXPECT_EQ(j["snapshots_failed"], 5);
   EXPECT_EQ(j["version"], common::release());
   std::ifstream prom(metrics);
   std::stringstream text;
   text << prom.rdbuf();
   EXPECT_NE(text.str().find("meshcast_client_packets_invalid_total 2\n"), std::string::npos);
+  EXPECT_NE(text.str().find("meshcast_client_snapshots_failed_total 5\n"), std::string::npos);
   EXPECT_NE(text.str().find("model=\"fan\\\"disk\""), std::string::npos);
   EXPECT_NE(text.str().find("meshcast_client_state{state=\"building\"} 1\n"), std::string::npos);
   EXPECT_EQ(text.str().find("seconds_to_complete"), std::string::npos);
