@@ -139,6 +139,10 @@ std::string read_into(const std::string& path, MeshLoad* load) {
   std::string bytes;
   if (!common::read_file(path, &bytes)) return "cannot open file";
   if (bytes.empty()) return "empty file";
+  // An editor's UTF-8 byte order mark before a text format: OBJ's first vertex line went
+  // unread with it, and every face then named the wrong vertices. (STL's reader sees to its
+  // own: a binary STL's header is any 80 bytes.)
+  if (*format != MeshFormat::stl && bytes.starts_with("\xEF\xBB\xBF")) bytes.erase(0, 3);
   PolygonSoup soup;
   if (auto why = parse(*format, bytes, &soup); !why.empty()) return why;
   bytes = std::string();

@@ -81,6 +81,11 @@ std::string read_binary(std::string_view bytes, PolygonSoup* soup) {
   if (bytes.size() < expected)
     return "binary STL declares " + std::to_string(count) + " triangles in " + std::to_string(expected) +
            " bytes, but the file has " + std::to_string(bytes.size()) + " (truncated)";
+  // Room for more whole triangles than declared: reading the count alone would quietly leave
+  // some out (a hole in a closed part). Fewer than 50 bytes past them may be a writer's padding.
+  if (const std::uint64_t more = (bytes.size() - expected) / 50; more > 0)
+    return "binary STL declares " + std::to_string(count) + " triangles, but the file holds " +
+           std::to_string(more) + " more after them (a wrong count)";
   Welder welder(soup);
   std::vector<std::int64_t> triangle(3);
   for (std::uint32_t t = 0; t < count; ++t) {
@@ -140,20 +145,26 @@ std::string read_text(std::string_view bytes, PolygonSoup* soup) {
   }
 }
 
+// A text file without the UTF-8 byte order mark an editor may have put first.
+std::string_view without_byte_order_mark(std::string_view bytes) {
+  return bytes.starts_with("\xEF\xBB\xBF") ? bytes.substr(3) : bytes;
+}
+
 // Binary files may begin with "solid" too: a file whose size matches its triangle count is binary.
 bool is_binary(std::string_view bytes) {
   if (bytes.size() < 84) return false;
   std::uint32_t count;
   std::memcpy(&count, bytes.data() + 80, sizeof count);
   if (bytes.size() == 84 + 50 * std::uint64_t{count}) return true;
-  const auto first = text::tokens(bytes.substr(0, bytes.find('\n')), '\0');
+  const auto text = without_byte_order_mark(bytes);
+  const auto first = text::tokens(text.substr(0, text.find('\n')), '\0');
   return first.empty() || text::lower(first[0]) != "solid";
 }
 
 }  // namespace
 
 std::string read_stl(std::string_view bytes, PolygonSoup* soup) {
-  return is_binary(bytes) ? read_binary(bytes, soup) : read_text(bytes, soup);
+  return is_binary(bytes) ? read_binary(bytes, soup) : read_text(without_byte_order_mark(bytes), soup);
 }
 
 }  // namespace meshcast::geometry

@@ -5,9 +5,11 @@
 #include <cctype>
 #include <charconv>
 #include <cstdint>
+#include <cstdlib>
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <type_traits>
 #include <vector>
 
 namespace meshcast::geometry::text {
@@ -92,12 +94,23 @@ class Tokens {
 };
 
 // The whole token must be the number ("1.5e3", "-2", "+7", "nan", "inf"; no hex), rounded
-// once to T (a coordinate read as float is exactly what strtof gives).
+// once to T (a coordinate read as float is exactly what strtof gives). A real number beyond
+// T's range is what strtof or strtod make of it, 0 or ±inf, as OpenMesh's readers read it:
+// from_chars refuses it, and "1e-50" was once "not three numbers".
 template <typename T>
 bool parse(std::string_view token, T* value) {
   if (!token.empty() && token[0] == '+') token.remove_prefix(1);
+  if (token.empty()) return false;
   const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), *value);
-  return ec == std::errc{} && end == token.data() + token.size() && !token.empty();
+  if (end != token.data() + token.size()) return false;
+  if constexpr (std::is_floating_point_v<T>) {
+    if (ec == std::errc::result_out_of_range) {
+      const std::string text(token);  // NUL-terminated for the C reader
+      *value = std::is_same_v<T, float> ? T(std::strtof(text.c_str(), nullptr)) : T(std::strtod(text.c_str(), nullptr));
+      return true;
+    }
+  }
+  return ec == std::errc{};
 }
 
 // Three coordinates, each read as a float as OpenMesh's readers did (common/mesh_io says why).

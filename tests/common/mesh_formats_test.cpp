@@ -125,6 +125,16 @@ TEST(MeshFormats, StlBinaryAndTextWeldCorners) {
   expect_square(soup);
   EXPECT_NE(meshcast::geometry::read_stl(binary.substr(0, binary.size() - 1), &soup).find("truncated"),
             std::string::npos);
+  // A count below the triangles there are: reading only the count left a hole, quietly. Less
+  // than a triangle past them may be a writer's padding.
+  std::string undercounted = std::string(80, ' ');
+  append(undercounted, std::uint32_t{1});
+  undercounted += binary.substr(84);
+  EXPECT_EQ(meshcast::geometry::read_stl(undercounted, &soup),
+            "binary STL declares 1 triangles, but the file holds 1 more after them (a wrong count)");
+  PolygonSoup padded;
+  EXPECT_EQ(meshcast::geometry::read_stl(undercounted.substr(0, undercounted.size() - 1), &padded), "");
+  EXPECT_EQ(padded.sizes.size(), 1u);
   // Garbage inside a facet: one clear error (OpenMesh read such a file as one with no faces).
   EXPECT_NE(meshcast::geometry::read_stl("solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
                                          "\x01\x02 junk\n",

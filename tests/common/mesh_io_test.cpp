@@ -132,6 +132,39 @@ TEST_F(MeshIo, RejectsNonFiniteCoordinates) {
   EXPECT_FALSE(obj.ok());
 }
 
+// A real number beyond float's range reads as strtof reads it, as OpenMesh did: 1e-50 is 0,
+// and 1e39 is inf, so non-finite. Both were once "vertex 1 is not three numbers".
+TEST_F(MeshIo, CoordinatesBeyondFloatReadAsStrtofReadsThem) {
+  const auto tiny = meshcast::geometry::read_mesh(write("tiny.off", "OFF\n3 1 0\n0 0 1e-50\n1 0 0\n0 1 0\n3 0 1 2\n"));
+  ASSERT_TRUE(tiny.ok()) << tiny.error;
+  EXPECT_EQ(tiny.mesh.point(tiny.mesh.vertex_handle(0))[2], 0.0);
+  for (const char* name : {"huge.off", "huge.obj"}) {
+    const std::string text = std::string(name).ends_with(".off") ? "OFF\n3 1 0\n0 0 0\n1 1e39 0\n0 1 0\n3 0 1 2\n"
+                                                                   : "v 0 0 0\nv 1 1e39 0\nv 0 1 0\nf 1 2 3\n";
+    const auto huge = meshcast::geometry::read_mesh(write(name, text));
+    EXPECT_NE(huge.error.find("has a non-finite coordinate"), std::string::npos) << name << ": " << huge.error;
+  }
+}
+
+// An editor's UTF-8 byte order mark first: OBJ read its first vertex line as an unknown record,
+// and each face then named the next vertex (silently, with a spare one at the end).
+TEST_F(MeshIo, SkipsAByteOrderMarkBeforeText) {
+  const std::string bom = "\xEF\xBB\xBF";
+  for (const auto& [name, text] :
+       {std::pair<std::string, std::string>{"bom.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 5\nf 1 2 3\n"},
+        {"bom.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"},
+        {"bom.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                    "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                    "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"},
+        {"bom.stl", "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\n"
+                    "endfacet\nendsolid t\n"}}) {
+    const auto load = meshcast::geometry::read_mesh(write(name, bom + text));
+    ASSERT_TRUE(load.ok()) << name << ": " << load.error;
+    EXPECT_EQ(load.mesh.point(load.mesh.vertex_handle(0)), meshcast::geometry::Point(0, 0, 0)) << name;
+    EXPECT_EQ(load.mesh.n_faces(), 1u) << name;
+  }
+}
+
 TEST_F(MeshIo, RejectsNonManifoldFaces) {
   // Three triangles on the edge (0, 1).
   const auto load = meshcast::geometry::read_mesh(
