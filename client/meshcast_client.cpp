@@ -29,7 +29,7 @@ void check_folder(const std::string& option, const fs::path& folder, bool create
     at = at.has_parent_path() ? at.parent_path() : fs::path(".");  // "snapshots" is made in "."
   if (!fs::is_directory(at, ec)) throw UsageError(option + ": " + at.string() + " is not a folder");
   // unwritable_file's trial file: access() grants root everything, even in /proc.
-  if (auto why = meshcast::common::unwritable_file((at / "snapshot").string()); !why.empty())
+  if (auto why = meshcast::common::unwritable_file((at / ".meshcast-client.lock").string()); !why.empty())
     throw UsageError(option + ": " + why);
 }
 

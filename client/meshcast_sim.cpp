@@ -20,6 +20,7 @@
 #include "client/rebuilder.hpp"
 #include "client/session.hpp"
 #include "client/snapshot_writer.hpp"
+#include "common/atomic_file.hpp"
 #include "common/cli_units.hpp"
 #include "common/logging.hpp"
 #include "common/mesh_io.hpp"
@@ -289,6 +290,11 @@ int main(int argc, char** argv) {
   common::add_config_option(app);
   return common::run_tool<UsageError, std::invalid_argument>("meshcast-sim", [&] {
     if (!common::parse_or_help<UsageError>(app, argc, argv)) return 0;
+    // As meshcast-prep's --output: a rebuild written over the mesh it came from, or over the
+    // reference it is measured against, once replaced that file with a lossy copy, exit 0.
+    for (const auto& [what, path] : {std::pair{"input", o.input}, std::pair{"--reference", o.reference}})
+      if (!o.out.empty() && !path.empty() && common::same_file(path, o.out))
+        throw UsageError("--out " + o.out + " is the " + what + " " + path + ": it would be overwritten");
     common::setup_logging(o.log_level, "meshcast-sim");
     return run(o);
   });

@@ -56,7 +56,12 @@ bool same_file(const std::string& a, const std::string& b) {
 std::string unwritable_file(const std::string& path) {
   const std::filesystem::path p(path);
   std::error_code ec;
-  if (std::filesystem::is_directory(p, ec)) return "a folder, not a file";
+  const auto status = std::filesystem::status(p, ec);
+  if (std::filesystem::is_directory(status)) return "a folder, not a file";
+  // The rename that publishes a file would put a plain file in its place: -o /dev/null once
+  // replaced /dev/null.
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
+    return path + " is not a regular file (a device, a FIFO or a socket: the write would replace it)";
   const auto folder = p.parent_path();
   if (!folder.empty() && !std::filesystem::is_directory(folder, ec)) return "no such folder: " + folder.string();
   const std::string in = folder.empty() ? "." : folder.string();

@@ -22,7 +22,7 @@ bool publish(const std::string& temporary, const std::string& path, std::string*
 
 // What keeps write_file_atomically (or publish) from creating `path`, checked before the work
 // that makes its content: "" if `path` could be written, else why not ("no such folder: DIR",
-// "cannot write in DIR", "a folder, not a file").
+// "cannot write in DIR", "a folder, not a file", "PATH is not a regular file ...").
 std::string unwritable_file(const std::string& path);
 
 // Whether writing `b` would write `a`, however either is spelt ("s.json", "./s.json", a link),

@@ -231,6 +231,22 @@ TEST_F(SimTest, BadUsageExitsTwo) {
   EXPECT_EQ(sim("--help").exit_code, 0);
 }
 
+// The rebuild never replaces the mesh it came from, nor the reference it is measured against
+// (it once did, exit 0), however the path is spelt.
+TEST_F(SimTest, RefusesAnOutputThatIsTheInputOrTheReference) {
+  const fs::path dir = fs::temp_directory_path() / ("meshcast-sim-out-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const auto input = (dir / "t.off").string(), reference = (dir / "r.off").string();
+  fs::copy_file(kFandisk, input);
+  fs::copy_file(kFandisk, reference);
+  const auto size = fs::file_size(kFandisk);
+  EXPECT_EQ(sim(input + " --vertices 100 --out " + (dir / "." / "t.off").string()).exit_code, 2);
+  EXPECT_EQ(sim(input + " --vertices 100 --reference " + reference + " --out " + reference).exit_code, 2);
+  EXPECT_EQ(fs::file_size(input), size);
+  EXPECT_EQ(fs::file_size(reference), size);
+  fs::remove_all(dir);
+}
+
 TEST(LossModelTest, IndependentLossHitsItsRate) {
   auto loss = LossModel::independent(0.3, 1);
   int lost = 0;

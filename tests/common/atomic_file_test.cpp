@@ -73,6 +73,14 @@ TEST_F(AtomicFileTest, SaysBeforehandWhyAPathCannotBeWritten) {
   // file that finds out leaves nothing behind.
   EXPECT_NE(unwritable_file("/proc/out.prom"), "");
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 2);  // taken, plain
+  // The rename would put a plain file in a device's or a FIFO's place (-o /dev/null once
+  // replaced /dev/null); a link to a plain file is a plain file.
+  ASSERT_EQ(::mkfifo((dir_ / "fifo").c_str(), 0644), 0);
+  for (const std::string special : {std::string("/dev/null"), (dir_ / "fifo").string()})
+    EXPECT_EQ(unwritable_file(special),
+              special + " is not a regular file (a device, a FIFO or a socket: the write would replace it)");
+  fs::create_symlink(dir_ / "plain", dir_ / "link");
+  EXPECT_EQ(unwritable_file((dir_ / "link").string()), "");
 }
 
 // A writer killed between mkostemp and rename leaves its temporary: old ones of the same
