@@ -58,7 +58,8 @@ std::string parse(MeshFormat format, std::string_view bytes, PolygonSoup* soup) 
 
 // The soup's polygons, fan-triangulated, as a mesh: isolated vertices, polygons that repeat
 // a corner and zero-area triangles are dropped and counted; a polygon OpenMesh cannot add
-// (an edge with more than two faces, or inconsistent orientation) is an error.
+// (an edge with more than two faces, inconsistent orientation, or a vertex where two
+// surfaces touch) is an error.
 // Coordinates are floats, as OpenMesh's readers made them (the text readers parse them as
 // floats; a double property is rounded here): reading OFF text as doubles instead (a change
 // of about 1e-8 of the diagonal) moved decompositions enough to take homer's unchecked rebuild
@@ -125,7 +126,8 @@ std::string build(PolygonSoup& soup, MeshLoad* load) {
   }
   if (non_manifold > 0)
     return plural(non_manifold, "face") + is_are(non_manifold) +
-           " non-manifold (an edge with more than two faces, or inconsistent orientation), so the mesh is refused";
+           " non-manifold (an edge with more than two faces, inconsistent orientation, or a vertex where two "
+           "surfaces touch), so the mesh is refused";
   if (load->mesh.n_faces() == 0) return "no triangle with non-zero area";
   load->mesh.update_face_normals();
   return {};

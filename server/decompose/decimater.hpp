@@ -83,16 +83,18 @@ class RecheckingDecimaterT : public OpenMesh::Decimater::BaseDecimaterT<MeshT> {
 template <class MeshT>
 bool RecheckingDecimaterT<MeshT>::collapse_legal(const CollapseInfo& ci) {
   if (mesh_.status(ci.v0).locked()) return false;
+  // The constant-time boundary rule before the link condition, which walks both rings (v1
+  // may be a fan's hub): the answer is the same, every test must pass.
+  if (mesh_.is_boundary(ci.v0)) {
+    if (!mesh_.is_boundary(ci.v1)) return false;
+    if (ci.vl.is_valid() && ci.vr.is_valid()) return false;
+  }
   if (!link_condition(ci)) return false;
   // Collapsing would leave the two valence-3 vertices vl, vr joined twice.
   if (ci.vl.is_valid() && ci.vr.is_valid() && valence_is_3(ci.vl) && valence_is_3(ci.vr) &&
       mesh_.find_halfedge(ci.vl, ci.vr).is_valid())
     return false;
   if (mesh_.status(ci.v0).feature() && !mesh_.status(mesh_.edge_handle(ci.v0v1)).feature()) return false;
-  if (mesh_.is_boundary(ci.v0)) {
-    if (!mesh_.is_boundary(ci.v1)) return false;
-    if (ci.vl.is_valid() && ci.vr.is_valid()) return false;
-  }
   // v0 needs at least two faces.
   return mesh_.cw_rotated_halfedge_handle(mesh_.cw_rotated_halfedge_handle(ci.v0v1)) != ci.v0v1;
 }
@@ -122,6 +124,19 @@ bool RecheckingDecimaterT<MeshT>::link_condition(const CollapseInfo& ci) {
 
 template <class MeshT>
 void RecheckingDecimaterT<MeshT>::heap_vertex(VertexHeap& heap, VertexHandle v) {
+  // A vertex of more than kMaxValence edges is not collapsed (its neighbours still collapse
+  // into it): scoring its k collapses costs k² (each module walks its ring), and it is asked
+  // again after every collapse in its ring, so the hub of a fan (a CAD cylinder's cap, or an
+  // n-gon fan-triangulated) cost k³: a 4000-triangle disc took 8 minutes. No libcgal-demo
+  // model has a vertex of more than 44 faces, and their decompositions are unchanged.
+  constexpr int kMaxValence = 64;
+  int valence = 0;
+  for (auto it = mesh_.cvoh_begin(v); it.is_valid() && valence <= kMaxValence; ++it) ++valence;
+  if (valence > kMaxValence) {
+    target_[static_cast<std::size_t>(v.idx())] = HalfedgeHandle();
+    heap.remove(v.idx());
+    return;
+  }
   // Priority first, topology later: the link condition costs more than the quadric, and only
   // the candidates ahead of the first legal one need it. The stable sort keeps the legal ones
   // in the order they had, so the choice is the same as testing all of them first.

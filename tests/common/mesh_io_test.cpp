@@ -172,8 +172,16 @@ TEST_F(MeshIo, RejectsNonManifoldFaces) {
   EXPECT_FALSE(load.ok());
   // The reader refuses the file: it used to say it "had to drop them", as if it went on without.
   EXPECT_EQ(load.error, (dir_ / "fin.off").string() +
-                            ": 1 face is non-manifold (an edge with more than two faces, or inconsistent "
-                            "orientation), so the mesh is refused");
+                            ": 1 face is non-manifold (an edge with more than two faces, inconsistent "
+                            "orientation, or a vertex where two surfaces touch), so the mesh is refused");
+  // Two closed tetrahedra that share one vertex only: no edge is to blame, the vertex is.
+  const auto bowtie = meshcast::geometry::read_mesh(
+      write("bowtie.off", "OFF\n7 8 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n-1 0 0\n0 -1 0\n0 0 -1\n"
+                          "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n3 0 5 4\n3 0 4 6\n3 0 6 5\n3 4 5 6\n"));
+  EXPECT_NE(bowtie.error.find("non-manifold (an edge with more than two faces, inconsistent orientation, or a "
+                              "vertex where two surfaces touch)"),
+            std::string::npos)
+      << bowtie.error;
 }
 
 TEST_F(MeshIo, RejectsEmptyAndUnknown) {

@@ -318,6 +318,31 @@ TEST(Decompose, FandiskKeepsAllItsCreases) {
   EXPECT_FALSE(d.summary.stopped_early);
 }
 
+// A disc of 3000 triangles round one hub (a CAD cylinder's cap): the hub was scored anew, all
+// 3000 of its collapses at the cost of its whole ring each, after every collapse on the rim,
+// and this took minutes (4000 triangles: 8). The hub stays; the rim decimates to the target.
+TEST(Decompose, AFanDecimatesRoundItsHub) {
+  constexpr int kRim = 3000;
+  Mesh fan;
+  std::vector<Mesh::VertexHandle> rim;
+  const auto hub = fan.add_vertex({0, 0, 0});
+  for (int i = 0; i < kRim; ++i) {
+    const double a = 2 * M_PI * i / kRim;
+    rim.push_back(fan.add_vertex({std::cos(a), std::sin(a), 0}));
+  }
+  for (int i = 0; i < kRim; ++i) fan.add_face(hub, rim[i], rim[(i + 1) % kRim]);
+  DecomposeTrace trace;
+  const auto d = decompose(fan, DecomposeOptions{}, &trace);
+  EXPECT_FALSE(d.summary.stopped_early);
+  EXPECT_LE(d.summary.base_faces, 1000u);
+  // The decomposer numbers vertices in its spatial order: the hub is the one at the centre.
+  int centre = -1;
+  for (auto v : trace.snapped.vertices())
+    if (trace.snapped.point(v).norm() < 1e-3) centre = v.idx();
+  ASSERT_GE(centre, 0);
+  for (const auto& removal : trace.removals) EXPECT_NE(removal[0], static_cast<std::uint32_t>(centre));
+}
+
 // A raised stop flag ends the decomposition with DecomposeStopped; a lowered one changes nothing.
 TEST(Decompose, StopsWhenAsked) {
   const Mesh input = load("elephant.off");
