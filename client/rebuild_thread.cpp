@@ -80,10 +80,8 @@ Finish RebuildThread::run(Clock::time_point start) {
   session_changes_.flush();
   // On exit, whatever the reason: the last state of the model is on disk, and one line says
   // where, or that there is no model yet.
-  if (!rebuilder_.has_mesh())
-    snapshot("exit");  // says there is none
-  else if (changed_since_snapshot())
-    snapshot("exit");
+  if (!rebuilder_.has_mesh() || changed_since_snapshot())
+    snapshot("exit");  // with no model yet, it says so
   else
     spdlog::info("snapshot (exit): {} already holds the last state", last_snapshot_);
   write_status();
