@@ -31,8 +31,7 @@ inline void drop_byte_order_mark(std::string& text) {
   if (text.starts_with("\xEF\xBB\xBF")) text.erase(0, 3);
 }
 
-// CLI11's TOML reader, with keys spelt either way (snapshot_every = snapshot-every, with or
-// without leading dashes), as
+// CLI11's TOML reader, with keys spelt either way (snapshot_every = snapshot-every), as
 // meshcast-server's own reader takes them, and a byte order mark that an editor put first skipped.
 class ConfigKeysEitherWay : public CLI::ConfigTOML {
  public:
