@@ -76,7 +76,7 @@ TEST_F(AtomicFileTest, SaysBeforehandWhyAPathCannotBeWritten) {
   // The rename would put a plain file in a device's or a FIFO's place (-o /dev/null once
   // replaced /dev/null); a link to a plain file is a plain file.
   ASSERT_EQ(::mkfifo((dir_ / "fifo").c_str(), 0644), 0);
-  for (const std::string special : {std::string("/dev/null"), (dir_ / "fifo").string()})
+  for (const std::string& special : {std::string("/dev/null"), (dir_ / "fifo").string()})
     EXPECT_EQ(unwritable_file(special),
               special + " is not a regular file (a device, a FIFO or a socket: the write would replace it)");
   fs::create_symlink(dir_ / "plain", dir_ / "link");
