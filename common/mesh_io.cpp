@@ -144,9 +144,10 @@ std::string read_into(const std::string& path, MeshLoad* load) {
   // An editor's UTF-8 byte order mark before a text format: OBJ's first vertex line went
   // unread with it, and every face then named the wrong vertices. (STL's reader sees to its
   // own: a binary STL's header is any 80 bytes.)
-  if (*format != MeshFormat::stl && bytes.starts_with("\xEF\xBB\xBF")) bytes.erase(0, 3);
+  const std::string_view content =
+      *format == MeshFormat::stl ? std::string_view(bytes) : text::without_byte_order_mark(bytes);
   PolygonSoup soup;
-  if (auto why = parse(*format, bytes, &soup); !why.empty()) return why;
+  if (auto why = parse(*format, content, &soup); !why.empty()) return why;
   bytes = std::string();
   return build(soup, load);
 }

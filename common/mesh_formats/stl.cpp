@@ -145,18 +145,13 @@ std::string read_text(std::string_view bytes, PolygonSoup* soup) {
   }
 }
 
-// A text file without the UTF-8 byte order mark an editor may have put first.
-std::string_view without_byte_order_mark(std::string_view bytes) {
-  return bytes.starts_with("\xEF\xBB\xBF") ? bytes.substr(3) : bytes;
-}
-
 // Binary files may begin with "solid" too: a file whose size matches its triangle count is binary.
 bool is_binary(std::string_view bytes) {
   if (bytes.size() < 84) return false;
   std::uint32_t count;
   std::memcpy(&count, bytes.data() + 80, sizeof count);
   if (bytes.size() == 84 + 50 * std::uint64_t{count}) return true;
-  const auto text = without_byte_order_mark(bytes);
+  const auto text = text::without_byte_order_mark(bytes);
   const auto first = text::tokens(text.substr(0, text.find('\n')), '\0');
   return first.empty() || text::lower(first[0]) != "solid";
 }
@@ -164,7 +159,7 @@ bool is_binary(std::string_view bytes) {
 }  // namespace
 
 std::string read_stl(std::string_view bytes, PolygonSoup* soup) {
-  return is_binary(bytes) ? read_binary(bytes, soup) : read_text(without_byte_order_mark(bytes), soup);
+  return is_binary(bytes) ? read_binary(bytes, soup) : read_text(text::without_byte_order_mark(bytes), soup);
 }
 
 }  // namespace meshcast::geometry

@@ -20,6 +20,11 @@ inline std::string lower(std::string_view s) {
   return out;
 }
 
+// The text without the UTF-8 byte order mark an editor may have put first.
+inline std::string_view without_byte_order_mark(std::string_view text) {
+  return text.starts_with("\xEF\xBB\xBF") ? text.substr(3) : text;
+}
+
 // The lines of a text, one at a time, as views into it.
 class Lines {
  public:
